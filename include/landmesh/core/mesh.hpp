@@ -1,0 +1,60 @@
+// Plain mesh value types shared by every step of the method.
+//
+// Units and frame (the "raster frame"): x metres east of the DSM's west
+// edge, y metres north of the DSM's south edge, z height in the DSM's units
+// (metres). This is exactly the OBJ contract frame of DESIGN.md, so a vertex
+// needs no conversion on output; the double origin [x0, y0, 0] lives in the
+// run's report. Positions are double so that tile-local arithmetic far from
+// the origin keeps sub-millimetre precision and seam vertices computed from
+// the same integers are bit-identical in both neighbours.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace landmesh {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  friend bool operator==(const Vec3&, const Vec3&) = default;
+};
+
+// Linear RGB in [0, 1]; used by simplification as the colour attribute.
+struct Rgb {
+  float r = 0, g = 0, b = 0;
+  friend bool operator==(const Rgb&, const Rgb&) = default;
+};
+
+// A triangle as three vertex indices, counter-clockwise seen from above
+// (from +z looking down), i.e. positive signed area in the x-y plane.
+struct Tri {
+  uint32_t v[3] = {0, 0, 0};
+  friend bool operator==(const Tri&, const Tri&) = default;
+};
+
+// An indexed triangle mesh in the raster frame. `colors` is either empty
+// (untextured run) or has one entry per position.
+struct TileMesh {
+  std::vector<Vec3> positions;
+  std::vector<Rgb> colors;
+  std::vector<Tri> triangles;
+
+  bool hasColors() const { return !colors.empty(); }
+  friend bool operator==(const TileMesh&, const TileMesh&) = default;
+};
+
+// Axis-aligned rectangle in the raster frame (metres). Used for core
+// boundaries (cut lines) and window borders (the lines border vertices
+// must stay on during simplification).
+struct Rect {
+  double xmin = 0, ymin = 0, xmax = 0, ymax = 0;
+  friend bool operator==(const Rect&, const Rect&) = default;
+};
+
+// Twice the signed area of triangle (a, b, c) projected on the x-y plane;
+// positive when counter-clockwise seen from above.
+inline double orient2d(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+}  // namespace landmesh

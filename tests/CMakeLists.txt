@@ -1,0 +1,13 @@
+find_package(GTest REQUIRED)
+# Tests live beside the area they test: tests/<area>/<name>_test.cpp.
+file(GLOB_RECURSE LANDMESH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(landmesh_tests ${LANDMESH_TEST_SOURCES})
+target_link_libraries(landmesh_tests PRIVATE landmesh_lib GTest::gtest GTest::gtest_main)
+target_include_directories(landmesh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(landmesh_tests PRIVATE
+  LANDMESH_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
+  LANDMESH_BINARY="$<TARGET_FILE:landmesh>")
+add_dependencies(landmesh_tests landmesh)
+landmesh_sanitize(landmesh_tests)
+include(GoogleTest)
+gtest_discover_tests(landmesh_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
