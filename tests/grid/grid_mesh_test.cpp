@@ -1,0 +1,83 @@
+#include "landmesh/grid/grid_mesh.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace landmesh {
+namespace {
+
+HeightGrid makeGrid(int w, int h, std::vector<float> z) {
+  HeightGrid g;
+  g.width = w;
+  g.height = h;
+  g.z = std::move(z);
+  for (int i = 0; i < w; ++i) g.xs.push_back(0.5 + i);
+  for (int j = 0; j < h; ++j) g.ys.push_back(h - 0.5 - j);
+  return g;
+}
+
+void expectAllCounterClockwise(const TileMesh& m) {
+  for (const Tri& t : m.triangles) {
+    EXPECT_GT(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]), 0.0);
+  }
+}
+
+TEST(GridMesh, TwoTrianglesPerCellCounterClockwise) {
+  HeightGrid g = makeGrid(4, 3, std::vector<float>(12, 5.0f));
+  TileMesh m = buildGridMesh(g);
+  EXPECT_EQ(m.positions.size(), 12u);
+  EXPECT_EQ(m.triangles.size(), 2u * 3u * 2u);
+  expectAllCounterClockwise(m);
+  EXPECT_EQ(m.positions[0], (Vec3{0.5, 2.5, 5.0}));
+}
+
+TEST(GridMesh, SplitsAlongShorterDiagonal) {
+  // NW=0 NE=10 / SW=10 SE=0: NW-SE diagonal is flat, so it must be used.
+  TileMesh m = buildGridMesh(makeGrid(2, 2, {0, 10, 10, 0}));
+  ASSERT_EQ(m.triangles.size(), 2u);
+  for (const Tri& t : m.triangles) {
+    bool hasA = false, hasD = false;
+    for (uint32_t v : t.v) hasA |= v == 0, hasD |= v == 3;
+    EXPECT_TRUE(hasA && hasD);
+  }
+  // The other way round: NE-SW is flat.
+  TileMesh m2 = buildGridMesh(makeGrid(2, 2, {10, 0, 0, 10}));
+  for (const Tri& t : m2.triangles) {
+    bool hasB = false, hasC = false;
+    for (uint32_t v : t.v) hasB |= v == 1, hasC |= v == 2;
+    EXPECT_TRUE(hasB && hasC);
+  }
+  expectAllCounterClockwise(m);
+  expectAllCounterClockwise(m2);
+}
+
+TEST(GridMesh, NoTriangleTouchesInvalidHeight) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // 3x3 with the centre invalid: no cell has four valid corners, each has three.
+  HeightGrid g = makeGrid(3, 3, {1, 1, 1, 1, nan, 1, 1, 1, 1});
+  TileMesh m = buildGridMesh(g);
+  EXPECT_EQ(m.positions.size(), 8u);
+  EXPECT_EQ(m.triangles.size(), 4u);
+  expectAllCounterClockwise(m);
+  // Two invalid corners in a cell: nothing.
+  TileMesh m2 = buildGridMesh(makeGrid(2, 2, {1, nan, nan, 1}));
+  EXPECT_TRUE(m2.triangles.empty());
+}
+
+TEST(GridMesh, CopiesColours) {
+  HeightGrid g = makeGrid(2, 2, {1, 2, 3, 4});
+  g.colors = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+  TileMesh m = buildGridMesh(g);
+  ASSERT_TRUE(m.hasColors());
+  EXPECT_EQ(m.colors[2], (Rgb{0, 0, 1}));
+}
+
+TEST(GridMesh, DegenerateGridsGiveNoTriangles) {
+  EXPECT_TRUE(buildGridMesh(makeGrid(1, 5, std::vector<float>(5, 1.0f))).triangles.empty());
+  EXPECT_TRUE(buildGridMesh(makeGrid(5, 1, std::vector<float>(5, 1.0f))).triangles.empty());
+}
+
+}  // namespace
+}  // namespace landmesh
