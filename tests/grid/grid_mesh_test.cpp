@@ -43,7 +43,7 @@ TEST(GridMesh, SplitsAlongShorterDiagonal) {
     EXPECT_TRUE(hasA && hasD);
   }
   // The other way round: NE-SW is flat.
-  TileMesh m2 = buildGridMesh(makeGrid(2, 2, {10, 0, 0, 10}));
+  TileMesh m2 = buildGridMesh(makeGrid(2, 2, {10, 0, 0, 20}));
   for (const Tri& t : m2.triangles) {
     bool hasB = false, hasC = false;
     for (uint32_t v : t.v) hasB |= v == 1, hasC |= v == 2;
