@@ -1,5 +1,6 @@
 #include "landmesh/cut/cut_to_core.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <tuple>
 #include <unordered_map>
@@ -52,7 +53,18 @@ class Clipper {
     out.push_back({{a, b, c}});
   }
 
+  // Vertices closer to the line than kSnap metres are put on it, so that no
+  // clipped triangle is thinner than the precision the writers keep.
+  static constexpr double kSnap = 1e-6;
+  void snapNearLine() {
+    for (Vec3& p : mesh_.positions) {
+      const double d = plane_.distance(p);
+      if (d != 0.0 && std::fabs(d) < kSnap) (plane_.axis == 0 ? p.x : p.y) = plane_.value;
+    }
+  }
+
   void run() {
+    snapNearLine();
     std::vector<Tri> out;
     out.reserve(mesh_.triangles.size());
     for (const Tri& t : mesh_.triangles) {

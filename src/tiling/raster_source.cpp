@@ -1,0 +1,283 @@
+#include "landmesh/tiling/raster_source.hpp"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+
+namespace landmesh {
+namespace {
+
+void registerGdalOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] { GDALAllRegister(); });
+}
+
+std::string gdalMessage() {
+  std::string m = CPLGetLastErrorMsg();
+  CPLErrorReset();
+  return m.empty() ? std::string("unknown GDAL error") : m;
+}
+
+struct DatasetCloser {
+  void operator()(GDALDataset* d) const { GDALClose(GDALDataset::ToHandle(d)); }
+};
+using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+DatasetPtr openReadOnly(const std::string& path) {
+  registerGdalOnce();
+  CPLErrorReset();
+  return DatasetPtr(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+}
+
+std::string crsDisplayName(const OGRSpatialReference& srs) {
+  const char* auth = srs.GetAuthorityName(nullptr);
+  const char* code = srs.GetAuthorityCode(nullptr);
+  if (auth && code) return std::string(auth) + ":" + code;
+  const char* name = srs.GetName();
+  return name ? name : "unnamed CRS";
+}
+
+}  // namespace
+
+Status inspectRaster(const std::string& path, const std::string& option, RasterInfo* out) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return Status::badInput(option + " " + path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) return Status::badInput(option + " " + path + ": is a folder, not a raster");
+  DatasetPtr ds = openReadOnly(path);
+  if (!ds) return Status::badInput(option + " " + path + ": not a raster GDAL can read (" + gdalMessage() + ")");
+  RasterInfo info;
+  info.path = path;
+  info.width = ds->GetRasterXSize();
+  info.height = ds->GetRasterYSize();
+  info.bands = ds->GetRasterCount();
+  if (info.bands < 1 || info.width < 1 || info.height < 1)
+    return Status::badInput(option + " " + path + ": raster has no pixels or no band");
+  if (ds->GetGeoTransform(info.geotransform.data()) != CE_None) {
+    info.geotransform = {0, 1, 0, static_cast<double>(info.height), 0, -1};  // GDAL's default: 1 unit pixels
+    CPLErrorReset();
+  }
+  if (const OGRSpatialReference* srs = ds->GetSpatialRef()) {
+    char* wkt = nullptr;
+    srs->exportToWkt(&wkt);
+    info.crsWkt = wkt ? wkt : "";
+    CPLFree(wkt);
+    info.crsName = crsDisplayName(*srs);
+  }
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  info.dataType = GDALGetDataTypeName(band->GetRasterDataType());
+  int has = 0;
+  info.nodata = band->GetNoDataValue(&has);
+  info.hasNodata = has != 0;
+  band->GetBlockSize(&info.blockWidth, &info.blockHeight);
+  *out = info;
+  return Status::ok();
+}
+
+Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho) {
+  auto checkGeo = [](const RasterInfo& r, const std::string& option) -> Status {
+    const auto& gt = r.geotransform;
+    if (gt[2] != 0.0 || gt[4] != 0.0)
+      return Status::badInput(option + " " + r.path + ": rotated geotransform is not supported (warp it north-up first)");
+    if (!(gt[1] > 0.0) || !(gt[5] < 0.0))
+      return Status::badInput(option + " " + r.path + ": geotransform must be north-up with positive pixel size");
+    return Status::ok();
+  };
+  LANDMESH_RETURN_IF_ERROR(checkGeo(dsm, "--dsm"));
+  if (dsm.bands != 1)
+    return Status::badInput("--dsm " + dsm.path + ": has " + std::to_string(dsm.bands) + " bands, a DSM must have exactly one");
+  GDALDataType type = GDALGetDataTypeByName(dsm.dataType.c_str());
+  if (type == GDT_Unknown || GDALDataTypeIsComplex(type))
+    return Status::badInput("--dsm " + dsm.path + ": band type " + dsm.dataType + " is not a real number type");
+  if (!ortho) return Status::ok();
+  LANDMESH_RETURN_IF_ERROR(checkGeo(*ortho, "--ortho"));
+  if (ortho->bands < 3)
+    return Status::badInput("--ortho " + ortho->path + ": has " + std::to_string(ortho->bands) + " band(s), needs at least 3 (RGB)");
+  if (dsm.crsWkt.empty() != ortho->crsWkt.empty()) {
+    return Status::badInput("--ortho " + ortho->path + ": CRS mismatch, " +
+                            (ortho->crsWkt.empty() ? "the orthophoto has no CRS" : "the orthophoto is in " + ortho->crsName) +
+                            " but the DSM " + (dsm.crsWkt.empty() ? "has none" : "is in " + dsm.crsName));
+  }
+  if (!dsm.crsWkt.empty()) {
+    OGRSpatialReference a, b;
+    a.importFromWkt(dsm.crsWkt.c_str());
+    b.importFromWkt(ortho->crsWkt.c_str());
+    if (!a.IsSame(&b))
+      return Status::badInput("--ortho " + ortho->path + ": CRS mismatch, orthophoto is in " + ortho->crsName +
+                              " but the DSM " + dsm.path + " is in " + dsm.crsName);
+  }
+  const double ix0 = std::max(dsm.west(), ortho->west()), ix1 = std::min(dsm.east(), ortho->east());
+  const double iy0 = std::max(dsm.south(), ortho->south()), iy1 = std::min(dsm.north(), ortho->north());
+  if (!(ix0 < ix1 && iy0 < iy1))
+    return Status::badInput("--ortho " + ortho->path + ": does not overlap the DSM " + dsm.path);
+  return Status::ok();
+}
+
+RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling) {
+  RasterFrame f;
+  f.W = dsm.width;
+  f.H = dsm.height;
+  f.s = sampling;
+  f.pixelW = dsm.pixelWidth();
+  f.pixelH = dsm.pixelHeight();
+  return f;
+}
+
+std::pair<int, int> textureSize(const RasterInfo& ortho, const Rect& ground) {
+  const double w = (ground.xmax - ground.xmin) / ortho.pixelWidth();
+  const double h = (ground.ymax - ground.ymin) / ortho.pixelHeight();
+  return {std::max(1, static_cast<int>(std::lround(w))), std::max(1, static_cast<int>(std::lround(h)))};
+}
+
+struct TileReader::Impl {
+  RasterInfo dsmInfo;
+  RasterInfo orthoInfo;
+  bool hasOrtho = false;
+  RasterFrame frame;
+  DatasetPtr dsm;
+  DatasetPtr ortho;
+  std::vector<float> original;  // scratch: original pixels of a window
+  std::vector<uint8_t> scratch;
+};
+
+TileReader::TileReader() : impl_(std::make_unique<Impl>()) {}
+TileReader::~TileReader() = default;
+bool TileReader::hasOrtho() const { return impl_->hasOrtho; }
+
+Status TileReader::open(const RasterInfo& dsm, const RasterInfo* ortho, const RasterFrame& frame,
+                        std::unique_ptr<TileReader>* out) {
+  std::unique_ptr<TileReader> r(new TileReader());
+  r->impl_->dsmInfo = dsm;
+  r->impl_->frame = frame;
+  r->impl_->dsm = openReadOnly(dsm.path);
+  if (!r->impl_->dsm) return Status::runtime("--dsm " + dsm.path + ": cannot open (" + gdalMessage() + ")");
+  if (ortho) {
+    r->impl_->hasOrtho = true;
+    r->impl_->orthoInfo = *ortho;
+    r->impl_->ortho = openReadOnly(ortho->path);
+    if (!r->impl_->ortho) return Status::runtime("--ortho " + ortho->path + ": cannot open (" + gdalMessage() + ")");
+  }
+  *out = std::move(r);
+  return Status::ok();
+}
+
+Status TileReader::readHeights(const PixelRect& window, HeightGrid* grid) {
+  Impl& m = *impl_;
+  const RasterFrame& f = m.frame;
+  const int64_t s = f.s;
+  const int64_t ox0 = window.x0 * s, oy0 = window.y0 * s;
+  const int64_t ox1 = std::min(f.W, window.x1 * s), oy1 = std::min(f.H, window.y1 * s);
+  const int64_t ow = ox1 - ox0, oh = oy1 - oy0;
+  m.original.resize(static_cast<std::size_t>(ow * oh));
+  CPLErrorReset();
+  GDALRasterBand* band = m.dsm->GetRasterBand(1);
+  if (band->RasterIO(GF_Read, static_cast<int>(ox0), static_cast<int>(oy0), static_cast<int>(ow), static_cast<int>(oh),
+                     m.original.data(), static_cast<int>(ow), static_cast<int>(oh), GDT_Float32, 0, 0, nullptr) != CE_None) {
+    return Status::runtime("--dsm " + m.dsmInfo.path + ": cannot read pixels [" + std::to_string(ox0) + "," +
+                           std::to_string(ox1) + ") x [" + std::to_string(oy0) + "," + std::to_string(oy1) +
+                           "): " + gdalMessage());
+  }
+  const bool hasNodata = m.dsmInfo.hasNodata;
+  const float nodata = static_cast<float>(m.dsmInfo.nodata);
+  auto validValue = [&](float v) { return std::isfinite(v) && !(hasNodata && v == nodata); };
+  grid->width = static_cast<int>(window.width());
+  grid->height = static_cast<int>(window.height());
+  grid->z.assign(static_cast<std::size_t>(grid->width) * static_cast<std::size_t>(grid->height), 0.0f);
+  grid->colors.clear();
+  grid->xs.resize(static_cast<std::size_t>(grid->width));
+  grid->ys.resize(static_cast<std::size_t>(grid->height));
+  for (int i = 0; i < grid->width; ++i) grid->xs[i] = f.columnX(window.x0 + i);
+  for (int j = 0; j < grid->height; ++j) grid->ys[j] = f.rowY(window.y0 + j);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (s == 1) {
+    for (std::size_t k = 0; k < m.original.size(); ++k) grid->z[k] = validValue(m.original[k]) ? m.original[k] : nan;
+    return Status::ok();
+  }
+  for (int j = 0; j < grid->height; ++j) {
+    const int64_t r0 = j * s, r1 = std::min(oh, r0 + s);
+    for (int i = 0; i < grid->width; ++i) {
+      const int64_t c0 = i * s, c1 = std::min(ow, c0 + s);
+      double sum = 0;
+      int count = 0;
+      for (int64_t r = r0; r < r1; ++r)
+        for (int64_t c = c0; c < c1; ++c) {
+          const float v = m.original[static_cast<std::size_t>(r * ow + c)];
+          if (validValue(v)) sum += v, ++count;
+        }
+      grid->z[grid->index(i, j)] = count ? static_cast<float>(sum / count) : nan;
+    }
+  }
+  return Status::ok();
+}
+
+Status TileReader::readTexture(const Rect& ground, int widthPx, int heightPx, std::vector<uint8_t>* rgb) {
+  Impl& m = *impl_;
+  rgb->assign(static_cast<std::size_t>(widthPx) * static_cast<std::size_t>(heightPx) * 3, 128);
+  if (!m.hasOrtho) return Status::ok();
+  const RasterInfo& o = m.orthoInfo;
+  // Buffer pixel i spans ortho columns [fx0 + i*sx, fx0 + (i+1)*sx).
+  const double fx0 = (m.dsmInfo.west() + ground.xmin - o.west()) / o.pixelWidth();
+  const double fy0 = (o.north() - (m.dsmInfo.south() + ground.ymax)) / o.pixelHeight();
+  const double sx = (ground.xmax - ground.xmin) / o.pixelWidth() / widthPx;
+  const double sy = (ground.ymax - ground.ymin) / o.pixelHeight() / heightPx;
+  // The buffer pixels whose centres fall inside the orthophoto.
+  auto range = [](double f0, double step, int n, int64_t size) {
+    int a = std::max(0, static_cast<int>(std::ceil((0.0 - f0) / step - 0.5)));
+    int b = std::min(n, static_cast<int>(std::ceil((static_cast<double>(size) - f0) / step - 0.5)));
+    return std::pair<int, int>(a, std::max(a, b));
+  };
+  auto [ia, ib] = range(fx0, sx, widthPx, o.width);
+  auto [ja, jb] = range(fy0, sy, heightPx, o.height);
+  if (ia >= ib || ja >= jb) return Status::ok();
+  const int bw = ib - ia, bh = jb - ja;
+  GDALRasterIOExtraArg extra;
+  INIT_RASTERIO_EXTRA_ARG(extra);
+  double dx = fx0 + ia * sx, dy = fy0 + ja * sy, dw = bw * sx, dh = bh * sy;
+  dx = std::max(0.0, dx), dy = std::max(0.0, dy);
+  dw = std::min(dw, static_cast<double>(o.width) - dx);
+  dh = std::min(dh, static_cast<double>(o.height) - dy);
+  const bool aligned = std::fabs(sx - 1.0) < 1e-9 && std::fabs(sy - 1.0) < 1e-9 &&
+                       std::fabs(dx - std::round(dx)) < 1e-6 && std::fabs(dy - std::round(dy)) < 1e-6;
+  int nx, ny, nw, nh;
+  if (aligned) {
+    nx = static_cast<int>(std::lround(dx)), ny = static_cast<int>(std::lround(dy));
+    nw = std::min<int>(bw, static_cast<int>(o.width) - nx), nh = std::min<int>(bh, static_cast<int>(o.height) - ny);
+  } else {
+    extra.eResampleAlg = (sx > 1.0 || sy > 1.0) ? GRIORA_Average : GRIORA_Bilinear;
+    extra.bFloatingPointWindowValidity = TRUE;
+    extra.dfXOff = dx, extra.dfYOff = dy, extra.dfXSize = dw, extra.dfYSize = dh;
+    nx = static_cast<int>(std::floor(dx)), ny = static_cast<int>(std::floor(dy));
+    nw = std::max(1, std::min(static_cast<int>(o.width) - nx, static_cast<int>(std::ceil(dx + dw)) - nx));
+    nh = std::max(1, std::min(static_cast<int>(o.height) - ny, static_cast<int>(std::ceil(dy + dh)) - ny));
+  }
+  int bands[3] = {1, 2, 3};
+  uint8_t* dst = rgb->data() + (static_cast<std::size_t>(ja) * widthPx + ia) * 3;
+  CPLErrorReset();
+  if (m.ortho->RasterIO(GF_Read, nx, ny, nw, nh, dst, aligned ? nw : bw, aligned ? nh : bh, GDT_Byte, 3, bands, 3,
+                        static_cast<GSpacing>(widthPx) * 3, 1, aligned ? nullptr : &extra) != CE_None) {
+    return Status::runtime("--ortho " + o.path + ": cannot read pixels near column " + std::to_string(nx) + ", row " +
+                           std::to_string(ny) + ": " + gdalMessage());
+  }
+  return Status::ok();
+}
+
+Status TileReader::readColors(const PixelRect& window, HeightGrid* grid) {
+  if (!impl_->hasOrtho) return Status::ok();
+  const RasterFrame& f = impl_->frame;
+  const Rect ground{f.edgeX(window.x0), f.edgeY(window.y1), f.edgeX(window.x1), f.edgeY(window.y0)};
+  LANDMESH_RETURN_IF_ERROR(readTexture(ground, static_cast<int>(window.width()), static_cast<int>(window.height()),
+                                       &impl_->scratch));
+  grid->colors.resize(static_cast<std::size_t>(grid->width) * static_cast<std::size_t>(grid->height));
+  const std::vector<uint8_t>& px = impl_->scratch;
+  for (std::size_t k = 0; k < grid->colors.size(); ++k) {
+    grid->colors[k] = {px[3 * k] / 255.0f, px[3 * k + 1] / 255.0f, px[3 * k + 2] / 255.0f};
+  }
+  return Status::ok();
+}
+
+}  // namespace landmesh
