@@ -14,23 +14,47 @@
 
 namespace landmesh {
 
+// Which collapse strategy runs. kImproved (the default) is the paper's
+// method; kPlainHeap is plain Garland-Heckbert 1997 (one heap over every
+// edge, geometry only, no segmentation, no staged error bounds) kept as the
+// reference the benchmark compares against. Both keep every invariant of
+// simplifyTile (no flip, borders, holes) and honour maxError / ratio.
+enum class SimplifyMethod { kImproved, kPlainHeap };
+
 struct SimplifyOptions {
   // Upper bound (metres) on the vertical distance between the simplified
   // surface and the height of every valid sampled pixel centre of the window
-  // that the grid mesh covers. Used when ratio == 0.
+  // that the grid mesh covers: |z_mesh(x_i, y_j) - z_ij| <= maxError for
+  // every such pixel, checked exactly on every collapse (not estimated).
+  // Used when ratio == 0.
   double maxError = 0.5;
   // When > 0: stop when the triangle count reaches ratio * input triangles
-  // (maxError is then not a bound).
+  // (maxError is then not a bound; the collapses are still ordered so that
+  // the vertical error grows as slowly as possible).
   double ratio = 0.0;
-  // Weight of the colour term (colour in [0,1] per channel) against the
-  // geometric term (metres); 0 disables colour. Ignored when the mesh has
-  // no colours.
+  // Weight of the colour term, in metres per unit of RGB distance (colour in
+  // [0,1] per channel): a colour change of 1 costs as much as a height
+  // deviation of colorWeight metres in the collapse priority. 0 disables
+  // colour. Ignored when the mesh has no colours. Never loosens maxError.
   double colorWeight = 1.0;
+  // Segmentation (paper, III.C): a pixel is planar when every second
+  // difference of heights through it (rows, columns, both diagonals) is at
+  // most planarTolerance metres; 4-connected planar pixels form a planar
+  // region when there are at least minPlanarRegion of them. Planar regions
+  // go through the bucket queue, the rest (complex objects) through the heap.
+  double planarTolerance = 0.15;  // metres
+  int minPlanarRegion = 64;       // pixels
+  SimplifyMethod method = SimplifyMethod::kImproved;
 };
 
 struct SimplifyStats {
   int64_t trianglesIn = 0;
   int64_t trianglesOut = 0;
+  int64_t planarVertices = 0;     // vertices in planar regions (segmentation)
+  int64_t bucketCollapses = 0;    // collapses made by the bucket queue passes
+  int64_t heapCollapses = 0;      // collapses made by the exact heap
+  int64_t bucketPasses = 0;       // bucket queue passes run
+  int64_t rejectedByError = 0;    // collapses refused by the exact vertical check
 };
 
 // Simplifies the grid mesh `gridMesh` (as built by buildGridMesh(grid)) of

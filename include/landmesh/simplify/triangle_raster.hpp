@@ -1,0 +1,100 @@
+// Pixel-centre rasterisation of one triangle over a tile window's sampled
+// grid, shared by the simplifier's exact vertical-error check and by
+// measureVerticalError, so both interpolate every sample the same way.
+//
+// Frame and units: the raster frame of core/mesh.hpp (metres); pixel
+// centres are grid.xs[col], grid.ys[row] (row 0 north).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "landmesh/core/height_grid.hpp"
+#include "landmesh/core/mesh.hpp"
+
+namespace landmesh {
+
+// The regular spacing of a window's pixel centres: xs[i] ~ x0 + i dx,
+// ys[j] ~ y0 - j dy (dx, dy > 0, metres). Only used to find index ranges;
+// the positions tested are always the exact xs[i], ys[j].
+struct GridFrame {
+  double x0 = 0, dx = 1, y0 = 0, dy = 1;
+  int width = 0, height = 0;
+
+  static GridFrame of(const HeightGrid& g) {
+    GridFrame f;
+    f.width = g.width;
+    f.height = g.height;
+    if (g.width > 0) f.x0 = g.xs.front();
+    if (g.height > 0) f.y0 = g.ys.front();
+    if (g.width > 1) f.dx = (g.xs.back() - g.xs.front()) / (g.width - 1);
+    if (g.height > 1) f.dy = (g.ys.front() - g.ys.back()) / (g.height - 1);
+    if (!(f.dx > 0)) f.dx = 1;
+    if (!(f.dy > 0)) f.dy = 1;
+    return f;
+  }
+};
+
+// The plane through a non-degenerate triangle: z(x, y) = z + gx (x - x) + gy (y - y).
+struct TrianglePlane {
+  double x = 0, y = 0, z = 0, gx = 0, gy = 0;
+  double at(double px, double py) const { return z + gx * (px - x) + gy * (py - y); }
+};
+
+inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double d = orient2d(a, b, c);
+  TrianglePlane p{a.x, a.y, a.z, 0, 0};
+  if (d == 0) return p;
+  const double bx = b.x - a.x, by = b.y - a.y, bz = b.z - a.z;
+  const double cx = c.x - a.x, cy = c.y - a.y, cz = c.z - a.z;
+  p.gx = (bz * cy - cz * by) / d;
+  p.gy = (cz * bx - bz * cx) / d;
+  return p;
+}
+
+// Calls visit(col, row) for every pixel centre of the grid inside the
+// closed triangle (a, b, c), counter-clockwise seen from above, with a
+// tolerance of 1e-6 pixel so that centres on an edge are never missed (a
+// centre on a shared edge is visited for both triangles). visit returns
+// false to stop early; the function then returns false, else true.
+template <class Visit>
+bool forEachPixelInTriangle(const HeightGrid& g, const GridFrame& f, const Vec3& a, const Vec3& b, const Vec3& c,
+                            Visit&& visit) {
+  const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
+  const double slack = 1e-6;
+  int rowLo = static_cast<int>(std::ceil((f.y0 - ymax) / f.dy - slack));
+  int rowHi = static_cast<int>(std::floor((f.y0 - ymin) / f.dy + slack));
+  rowLo = std::max(rowLo, 0);
+  rowHi = std::min(rowHi, f.height - 1);
+  const Vec3* v[3] = {&a, &b, &c};
+  const double tol = slack * f.dx;
+  for (int row = rowLo; row <= rowHi; ++row) {
+    const double y = g.ys[row];
+    double lo = -INFINITY, hi = INFINITY;
+    bool empty = false;
+    for (int e = 0; e < 3 && !empty; ++e) {
+      const Vec3& p = *v[e];
+      const Vec3& q = *v[(e + 1) % 3];
+      const double ex = q.x - p.x, ey = q.y - p.y;
+      // Inside the counter-clockwise edge p->q: ex (y - py) - ey (x - px) >= 0.
+      if (ey == 0) {
+        if (ex * (y - p.y) < -tol * std::fabs(ex)) empty = true;
+      } else {
+        const double xb = p.x + ex * (y - p.y) / ey;
+        if (ey > 0) hi = std::min(hi, xb + tol);
+        else lo = std::max(lo, xb - tol);
+      }
+    }
+    if (empty || lo > hi) continue;
+    int colLo = static_cast<int>(std::ceil((lo - f.x0) / f.dx - slack));
+    int colHi = static_cast<int>(std::floor((hi - f.x0) / f.dx + slack));
+    colLo = std::max(colLo, 0);
+    colHi = std::min(colHi, f.width - 1);
+    for (int col = colLo; col <= colHi; ++col) {
+      if (!visit(col, row)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace landmesh

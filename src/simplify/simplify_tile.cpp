@@ -1,0 +1,713 @@
+// Step 3 of the method: simplification of a tile window's grid mesh.
+//
+// References:
+// - M. Garland, P. S. Heckbert, "Surface Simplification Using Quadric Error
+//   Metrics", SIGGRAPH 97: per-vertex quadrics from the adjacent planes,
+//   optimal contraction by the 3x3 system, a heap of candidate pairs.
+// - M. Garland, P. S. Heckbert, "Simplifying Surfaces with Color and Texture
+//   using Quadric Error Metrics", IEEE Visualization 98, and H. Hoppe, "New
+//   Quadric Metric for Simplifying Meshes with Appearance Attributes", IEEE
+//   Visualization 99: colour joins the error. Here as in Hoppe 99 the colour
+//   of a merged vertex is not a free unknown of the position solve: it is
+//   the area-weighted mean of the merged colours, and the colour error is
+//   the area-weighted sum of squared colour deviations from that mean
+//   (kept as moments w, sum w c, sum w |c|^2 per vertex).
+// - Liu et al. (the seed paper, section III.C): segment the tile first;
+//   vertex pairs of complex objects go to the exact heap, big planar regions
+//   go to a bucket-sorted queue with a cheap error that contracts many pairs
+//   per pass.
+//
+// What is added for a 2.5D tile mesh:
+// - every collapse is checked exactly against the DSM pixels under the
+//   changed triangles (the vertical maxError guarantee), and against flips
+//   and zero-area triangles seen from above;
+// - collapses run in stages of growing vertical bound (maxError/4 ...
+//   maxError, or 5 cm upwards in ratio mode) so that small errors go first
+//   and, in ratio mode, the maximum error at the target is kept low;
+// - window-border vertices only collapse along their border line onto a
+//   neighbour on the same line (so x or y stays bitwise the same), corners,
+//   hole-boundary and non-manifold vertices are locked (hole footprints are
+//   exactly preserved).
+#include "landmesh/simplify/simplify_tile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <span>
+#include <vector>
+
+#include "landmesh/simplify/quadric.hpp"
+#include "landmesh/simplify/triangle_raster.hpp"
+
+namespace landmesh {
+namespace {
+
+constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// How a vertex may move.
+enum Kind : uint8_t {
+  kFree,     // interior vertex: may be removed onto any neighbour, or moved
+  kBorderX,  // on the west or east window border: may be removed onto a border neighbour with the same x
+  kBorderY,  // on the north or south window border: same with y
+  kLocked,   // corner, hole boundary, non-manifold, unreferenced: never removed, never moved
+  kDead,     // removed by a collapse
+};
+
+struct ColorMoments {
+  double w = 0, s0 = 0, s1 = 0, s2 = 0, ss = 0;
+  void add(const ColorMoments& o) { w += o.w; s0 += o.s0; s1 += o.s1; s2 += o.s2; ss += o.ss; }
+};
+
+// Area-weighted sum of squared colour deviations from the mean of a + b.
+double mergedColorError(const ColorMoments& a, const ColorMoments& b) {
+  const double w = a.w + b.w;
+  if (w <= 0) return 0;
+  const double s0 = a.s0 + b.s0, s1 = a.s1 + b.s1, s2 = a.s2 + b.s2;
+  const double e = a.ss + b.ss - (s0 * s0 + s1 * s1 + s2 * s2) / w;
+  return e > 0 ? e : 0;
+}
+
+// Vertex -> incident triangles, in one flat pool. A vertex whose list
+// outgrows its slot moves to the end of the pool (amortised, no per-collapse
+// allocation once the pool has grown).
+class VertexTriangles {
+ public:
+  void build(const std::vector<Tri>& tris, std::size_t vertices) {
+    cnt_.assign(vertices, 0);
+    for (const Tri& t : tris)
+      for (uint32_t v : t.v) ++cnt_[v];
+    off_.assign(vertices, 0);
+    cap_.assign(vertices, 0);
+    uint32_t o = 0;
+    for (std::size_t v = 0; v < vertices; ++v) {
+      off_[v] = o;
+      cap_[v] = cnt_[v] + 2;
+      o += cap_[v];
+      cnt_[v] = 0;
+    }
+    pool_.assign(o, kNone);
+    pool_.reserve(static_cast<std::size_t>(o) * 2);
+    for (uint32_t t = 0; t < tris.size(); ++t)
+      for (uint32_t v : tris[t].v) pool_[off_[v] + cnt_[v]++] = t;
+  }
+  std::span<const uint32_t> of(uint32_t v) const { return {pool_.data() + off_[v], cnt_[v]}; }
+  void assign(uint32_t v, const std::vector<uint32_t>& list) {
+    const uint32_t n = static_cast<uint32_t>(list.size());
+    if (n > cap_[v]) {
+      off_[v] = static_cast<uint32_t>(pool_.size());
+      cap_[v] = n * 2;
+      pool_.resize(pool_.size() + cap_[v], kNone);
+    }
+    std::copy(list.begin(), list.end(), pool_.begin() + off_[v]);
+    cnt_[v] = n;
+  }
+
+ private:
+  std::vector<uint32_t> pool_, off_, cnt_, cap_;
+};
+
+// One candidate contraction: `removed` disappears, `kept` moves to `pos`.
+struct Plan {
+  uint32_t removed = kNone, kept = kNone;
+  Vec3 pos;
+  double cost = kInf;
+  bool valid() const { return removed != kNone; }
+};
+
+struct HeapEntry {
+  double cost;
+  uint32_t a, b;          // the edge, a < b
+  uint32_t stampA, stampB;  // versions of a and b when evaluated
+  // std::priority_queue is a max-heap: "less" means "popped later".
+  bool operator<(const HeapEntry& o) const {
+    if (cost != o.cost) return cost > o.cost;
+    if (a != o.a) return a > o.a;
+    return b > o.b;
+  }
+};
+
+class Simplifier {
+ public:
+  Simplifier(const HeightGrid& grid, TileMesh&& mesh, const SimplifyOptions& options)
+      : grid_(grid), frame_(GridFrame::of(grid)), opt_(options), mesh_(std::move(mesh)) {}
+
+  TileMesh run(SimplifyStats* stats);
+
+ private:
+  // Setup.
+  void initQuadricsAndColors();
+  void classifyVertices();
+  void segmentPlanarRegions();
+  // Topology and geometry tests.
+  void ringOf(uint32_t v, std::vector<uint32_t>& out) const;
+  int sharedTriangles(uint32_t a, uint32_t b) const;
+  bool linkConditionHolds(uint32_t a, uint32_t b);
+  bool mayRemoveOnto(uint32_t r, uint32_t k, int shared) const;
+  template <class F>
+  bool forEachNewTriangle(const Plan& p, F&& f) const;
+  bool fanStaysValid(const Plan& p) const;
+  bool verticalErrorWithin(const Plan& p, double bound) const;
+  double cost(const Plan& p) const;
+  // Collapse.
+  void collapse(const Plan& p);
+  // The two queues.
+  void bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out);
+  int64_t bucketPass(double bound);
+  void bucketStage(double bound);
+  Plan evaluateEdge(uint32_t a, uint32_t b);
+  void heapStage(double bound);
+  bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
+  TileMesh compactResult();
+
+  Vec3 local(const Vec3& p) const { return {p.x - origin_.x, p.y - origin_.y, p.z - origin_.z}; }
+
+  const HeightGrid& grid_;
+  GridFrame frame_;
+  SimplifyOptions opt_;
+  TileMesh mesh_;
+  Vec3 origin_;
+  bool useColor_ = false;
+  double colorWeight2_ = 0;
+  double minArea2_ = 0;  // smallest twice-area seen from above a triangle may have (m^2)
+
+  std::vector<Quadric> quadric_;
+  std::vector<ColorMoments> color_;
+  std::vector<uint8_t> kind_, planar_, retry_;
+  std::vector<uint32_t> touched_, version_;
+  std::vector<uint8_t> triAlive_;
+  VertexTriangles vt_;
+  int64_t aliveTriangles_ = 0, targetTriangles_ = 0;
+  uint32_t passStamp_ = 0;
+  SimplifyStats stats_;
+
+  // Scratch (no allocation per collapse once grown).
+  std::vector<uint32_t> ringA_, ringB_, ringC_, ringU_, listScratch_;
+  std::vector<std::pair<double, uint32_t>> targets_;
+};
+
+void Simplifier::initQuadricsAndColors() {
+  const std::size_t n = mesh_.positions.size();
+  quadric_.assign(n, Quadric{});
+  color_.assign(n, ColorMoments{});
+  for (const Tri& t : mesh_.triangles) {
+    const Vec3 a = local(mesh_.positions[t.v[0]]), b = local(mesh_.positions[t.v[1]]),
+               c = local(mesh_.positions[t.v[2]]);
+    const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+    const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+    double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    if (!(len > 0)) continue;
+    nx /= len; ny /= len; nz /= len;
+    const double d = -(nx * a.x + ny * a.y + nz * a.z);
+    const double w = len / 6.0;  // a third of the triangle's area
+    for (uint32_t v : t.v) {
+      quadric_[v].addPlane(nx, ny, nz, d, w);
+      if (useColor_) {
+        const Rgb& c = mesh_.colors[v];
+        ColorMoments& m = color_[v];
+        m.w += w;
+        m.s0 += w * c.r; m.s1 += w * c.g; m.s2 += w * c.b;
+        m.ss += w * (double(c.r) * c.r + double(c.g) * c.g + double(c.b) * c.b);
+      }
+    }
+  }
+}
+
+// Interior vertices (closed fan) are free; a boundary vertex may slide along
+// the window border only if its two boundary edges both lie on that border
+// line and it is not a corner; every other vertex is locked.
+void Simplifier::classifyVertices() {
+  const std::size_t n = mesh_.positions.size();
+  kind_.assign(n, kLocked);
+  const double xw = grid_.xs.front(), xe = grid_.xs.back(), yn = grid_.ys.front(), ys = grid_.ys.back();
+  std::vector<uint32_t> nexts, prevs;
+  for (uint32_t v = 0; v < n; ++v) {
+    auto tris = vt_.of(v);
+    if (tris.empty()) continue;
+    nexts.clear();
+    prevs.clear();
+    for (uint32_t t : tris) {
+      const Tri& tr = mesh_.triangles[t];
+      const int k = tr.v[0] == v ? 0 : (tr.v[1] == v ? 1 : 2);
+      nexts.push_back(tr.v[(k + 1) % 3]);
+      prevs.push_back(tr.v[(k + 2) % 3]);
+    }
+    std::sort(nexts.begin(), nexts.end());
+    std::sort(prevs.begin(), prevs.end());
+    if (std::adjacent_find(nexts.begin(), nexts.end()) != nexts.end() ||
+        std::adjacent_find(prevs.begin(), prevs.end()) != prevs.end())
+      continue;  // non-manifold
+    uint32_t outEnd = kNone, inEnd = kNone;  // boundary edges v->outEnd, inEnd->v
+    int boundary = 0;
+    for (uint32_t w : nexts)
+      if (!std::binary_search(prevs.begin(), prevs.end(), w)) { outEnd = w; ++boundary; }
+    for (uint32_t w : prevs)
+      if (!std::binary_search(nexts.begin(), nexts.end(), w)) { inEnd = w; ++boundary; }
+    if (boundary == 0) { kind_[v] = kFree; continue; }
+    if (boundary != 2 || outEnd == kNone || inEnd == kNone) continue;
+    const Vec3& p = mesh_.positions[v];
+    const Vec3& po = mesh_.positions[outEnd];
+    const Vec3& pi = mesh_.positions[inEnd];
+    const bool onX = p.x == xw || p.x == xe, onY = p.y == yn || p.y == ys;
+    if (onX && onY) continue;  // corner
+    if (onX && po.x == p.x && pi.x == p.x) kind_[v] = kBorderX;
+    if (onY && po.y == p.y && pi.y == p.y) kind_[v] = kBorderY;
+  }
+}
+
+// Region growing on the pixel grid: planar pixels (all second differences
+// within planarTolerance) joined 4-connected; regions of at least
+// minPlanarRegion pixels are the planar regions.
+void Simplifier::segmentPlanarRegions() {
+  const std::size_t n = mesh_.positions.size();
+  planar_.assign(n, 0);
+  if (opt_.method != SimplifyMethod::kImproved) return;
+  const int w = grid_.width, h = grid_.height;
+  std::vector<uint32_t> vertexOf(grid_.z.size(), kNone);
+  uint32_t next = 0;
+  for (std::size_t k = 0; k < grid_.z.size(); ++k)
+    if (!std::isnan(grid_.z[k])) vertexOf[k] = next++;
+  if (next != n) return;  // not the grid mesh of this grid: everything is complex
+  const double tol = opt_.planarTolerance;
+  std::vector<uint8_t> flat(grid_.z.size(), 0);
+  auto z = [&](int i, int j) { return grid_.z[grid_.index(i, j)]; };
+  auto secondOk = [&](int i, int j, int di, int dj) {
+    const int i0 = i - di, j0 = j - dj, i1 = i + di, j1 = j + dj;
+    if (i0 < 0 || j0 < 0 || i1 >= w || j1 >= h || i1 < 0 || j1 < 0 || i0 >= w || j0 >= h) return true;
+    const float a = z(i0, j0), b = z(i1, j1);
+    if (std::isnan(a) || std::isnan(b)) return false;
+    return std::fabs(double(a) + double(b) - 2.0 * z(i, j)) <= tol;
+  };
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      if (!std::isnan(z(i, j)) && secondOk(i, j, 1, 0) && secondOk(i, j, 0, 1) && secondOk(i, j, 1, 1) &&
+          secondOk(i, j, 1, -1))
+        flat[grid_.index(i, j)] = 1;
+  std::vector<uint32_t> queue;
+  std::vector<uint8_t> seen(grid_.z.size(), 0);
+  for (std::size_t s = 0; s < flat.size(); ++s) {
+    if (!flat[s] || seen[s]) continue;
+    queue.clear();
+    queue.push_back(static_cast<uint32_t>(s));
+    seen[s] = 1;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int i = static_cast<int>(queue[q] % w), j = static_cast<int>(queue[q] / w);
+      const int ni[4] = {i - 1, i + 1, i, i}, nj[4] = {j, j, j - 1, j + 1};
+      for (int d = 0; d < 4; ++d) {
+        if (ni[d] < 0 || nj[d] < 0 || ni[d] >= w || nj[d] >= h) continue;
+        const std::size_t k = grid_.index(ni[d], nj[d]);
+        if (flat[k] && !seen[k]) { seen[k] = 1; queue.push_back(static_cast<uint32_t>(k)); }
+      }
+    }
+    if (static_cast<int64_t>(queue.size()) < opt_.minPlanarRegion) continue;
+    for (uint32_t k : queue) planar_[vertexOf[k]] = 1;
+    stats_.planarVertices += static_cast<int64_t>(queue.size());
+  }
+}
+
+void Simplifier::ringOf(uint32_t v, std::vector<uint32_t>& out) const {
+  out.clear();
+  for (uint32_t t : vt_.of(v))
+    for (uint32_t w : mesh_.triangles[t].v)
+      if (w != v) out.push_back(w);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+int Simplifier::sharedTriangles(uint32_t a, uint32_t b) const {
+  int n = 0;
+  for (uint32_t t : vt_.of(a)) {
+    const Tri& tr = mesh_.triangles[t];
+    n += (tr.v[0] == b) | (tr.v[1] == b) | (tr.v[2] == b);
+  }
+  return n;
+}
+
+// Edge (a, b) may be contracted without creating a non-manifold or
+// duplicate triangle iff the common neighbours of a and b are exactly the
+// apices of the triangles on the edge.
+bool Simplifier::linkConditionHolds(uint32_t a, uint32_t b) {
+  ringOf(a, ringA_);
+  ringOf(b, ringB_);
+  int common = 0;
+  auto i = ringA_.begin();
+  auto j = ringB_.begin();
+  while (i != ringA_.end() && j != ringB_.end()) {
+    if (*i < *j) ++i;
+    else if (*j < *i) ++j;
+    else { ++common; ++i; ++j; }
+  }
+  return common == sharedTriangles(a, b);
+}
+
+// The border rules: may r be removed onto neighbour k? `shared` is the number
+// of triangles on edge (r, k) (1 = a boundary edge).
+bool Simplifier::mayRemoveOnto(uint32_t r, uint32_t k, int shared) const {
+  if (shared < 1 || kind_[k] == kDead) return false;
+  switch (kind_[r]) {
+    case kFree: return true;
+    case kBorderX:
+      return shared == 1 && (kind_[k] == kBorderX || kind_[k] == kLocked) &&
+             mesh_.positions[k].x == mesh_.positions[r].x;
+    case kBorderY:
+      return shared == 1 && (kind_[k] == kBorderY || kind_[k] == kLocked) &&
+             mesh_.positions[k].y == mesh_.positions[r].y;
+    default: return false;
+  }
+}
+
+// Calls f(a, b, c) for every triangle the plan changes, as it would be after
+// the collapse (triangles on the edge vanish and are skipped).
+template <class F>
+bool Simplifier::forEachNewTriangle(const Plan& p, F&& f) const {
+  const bool keptMoves = !(p.pos == mesh_.positions[p.kept]);
+  for (int side = 0; side < (keptMoves ? 2 : 1); ++side) {
+    const uint32_t self = side == 0 ? p.removed : p.kept;
+    const uint32_t other = side == 0 ? p.kept : p.removed;
+    for (uint32_t t : vt_.of(self)) {
+      const Tri& tr = mesh_.triangles[t];
+      if (tr.v[0] == other || tr.v[1] == other || tr.v[2] == other) continue;
+      Vec3 q[3];
+      for (int k = 0; k < 3; ++k) q[k] = tr.v[k] == self ? p.pos : mesh_.positions[tr.v[k]];
+      if (!f(q[0], q[1], q[2])) return false;
+    }
+  }
+  return true;
+}
+
+bool Simplifier::fanStaysValid(const Plan& p) const {
+  return forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    return orient2d(a, b, c) > minArea2_;
+  });
+}
+
+// Exact: every valid pixel centre under a changed triangle is interpolated
+// on it. The changed triangles cover exactly the union of the old
+// triangles around the edge (the collapse keeps the outline of that star).
+bool Simplifier::verticalErrorWithin(const Plan& p, double bound) const {
+  if (bound == kInf) return true;
+  const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
+  const bool ok = forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const TrianglePlane plane = planeOf(a, b, c);
+    return forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int col, int row) {
+      const float z = grid_.z[grid_.index(col, row)];
+      return std::isnan(z) || std::fabs(plane.at(grid_.xs[col], grid_.ys[row]) - z) <= limit;
+    });
+  });
+  return ok;
+}
+
+double Simplifier::cost(const Plan& p) const {
+  const Vec3 l = local(p.pos);
+  double e = (quadric_[p.removed] + quadric_[p.kept]).eval(l.x, l.y, l.z);
+  if (useColor_) e += colorWeight2_ * mergedColorError(color_[p.removed], color_[p.kept]);
+  return e;
+}
+
+void Simplifier::collapse(const Plan& p) {
+  const uint32_t r = p.removed, k = p.kept;
+  listScratch_.clear();
+  for (uint32_t t : vt_.of(k)) {
+    const Tri& tr = mesh_.triangles[t];
+    if (tr.v[0] == r || tr.v[1] == r || tr.v[2] == r) {
+      triAlive_[t] = 0;
+      --aliveTriangles_;
+    } else {
+      listScratch_.push_back(t);
+    }
+  }
+  for (uint32_t t : vt_.of(r)) {
+    if (!triAlive_[t]) continue;
+    Tri& tr = mesh_.triangles[t];
+    for (uint32_t& v : tr.v)
+      if (v == r) v = k;
+    listScratch_.push_back(t);
+  }
+  // The triangles that died are still listed by the apices of the edge.
+  ringOf(k, ringC_);  // uses the old list of k: the apices are in it
+  vt_.assign(k, listScratch_);
+  for (uint32_t w : ringC_) {
+    if (w == r) continue;
+    bool stale = false;
+    for (uint32_t t : vt_.of(w)) stale |= !triAlive_[t];
+    if (!stale) continue;
+    ringB_.clear();
+    for (uint32_t t : vt_.of(w))
+      if (triAlive_[t]) ringB_.push_back(t);
+    vt_.assign(w, ringB_);
+  }
+  mesh_.positions[k] = p.pos;
+  quadric_[k] += quadric_[r];
+  color_[k].add(color_[r]);
+  kind_[r] = kDead;
+  vt_.assign(r, {});
+}
+
+// Removal targets of u, cheapest first (cheap error: half-edge collapse,
+// quadric and colour evaluated at the target; no solve).
+void Simplifier::bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out) {
+  out.clear();
+  ringOf(u, ringA_);
+  for (uint32_t v : ringA_) {
+    if (!mayRemoveOnto(u, v, sharedTriangles(u, v))) continue;
+    Plan p{u, v, mesh_.positions[v], 0};
+    out.push_back({cost(p), v});
+  }
+  std::sort(out.begin(), out.end());
+}
+
+int bucketOf(double cost) {
+  constexpr int kBuckets = 256;
+  if (!(cost > 1e-30)) return 0;
+  int e = 0;
+  const double m = std::frexp(cost, &e);  // cost = m 2^e, m in [0.5, 1)
+  const int b = 2 * (e + 100) + (m >= 0.7071 ? 1 : 0);
+  return std::clamp(b, 1, kBuckets - 1);
+}
+
+// One pass of the bucket queue: candidates of planar vertices bucket-sorted
+// by cheap error (half an octave per bucket, vertex order inside a bucket),
+// then contracted in that order, skipping any whose star touches a star
+// already changed in this pass, so one pass contracts an independent set of
+// many pairs.
+int64_t Simplifier::bucketPass(double bound) {
+  constexpr int kBuckets = 256;
+  struct Candidate { uint32_t u; int bucket; };
+  static thread_local std::vector<Candidate> cands;
+  static thread_local std::vector<uint32_t> counts, order;
+  cands.clear();
+  const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
+  for (uint32_t u = 0; u < n; ++u) {
+    if (!retry_[u] || !planar_[u] || kind_[u] == kLocked || kind_[u] == kDead) continue;
+    bestTargets(u, targets_);
+    if (targets_.empty()) { retry_[u] = 0; continue; }
+    cands.push_back({u, bucketOf(targets_.front().first)});
+  }
+  counts.assign(kBuckets + 1, 0);
+  for (const Candidate& c : cands) ++counts[c.bucket + 1];
+  for (int b = 0; b < kBuckets; ++b) counts[b + 1] += counts[b];
+  order.resize(cands.size());
+  for (const Candidate& c : cands) order[counts[c.bucket]++] = c.u;
+
+  ++passStamp_;
+  int64_t accepted = 0;
+  for (uint32_t u : order) {
+    if (targetReached()) break;
+    if (touched_[u] == passStamp_) continue;
+    ringOf(u, ringU_);
+    bool free = true;
+    for (uint32_t w : ringU_) free &= touched_[w] != passStamp_;
+    if (!free) continue;
+    bestTargets(u, targets_);
+    bool done = false;
+    for (std::size_t t = 0; t < targets_.size() && t < 3 && !done; ++t) {
+      const uint32_t v = targets_[t].second;
+      const Plan p{u, v, mesh_.positions[v], targets_[t].first};
+      if (!linkConditionHolds(u, v) || !fanStaysValid(p)) continue;
+      if (!verticalErrorWithin(p, bound)) { ++stats_.rejectedByError; continue; }
+      collapse(p);
+      touched_[u] = passStamp_;
+      for (uint32_t w : ringU_) { touched_[w] = passStamp_; retry_[w] = 1; }
+      done = true;
+    }
+    if (done) ++accepted;
+    else retry_[u] = 0;
+  }
+  ++stats_.bucketPasses;
+  stats_.bucketCollapses += accepted;
+  return accepted;
+}
+
+void Simplifier::bucketStage(double bound) {
+  std::fill(retry_.begin(), retry_.end(), 1);
+  while (!targetReached() && bucketPass(bound) > 0) {
+  }
+}
+
+// The exact evaluation of edge (a, b): every allowed contraction (both
+// half-edge directions the border rules allow; for two free vertices also
+// the optimal position of the 3x3 system, with the endpoints and midpoint as
+// fallback when it is singular or flips a triangle), the cheapest valid one.
+Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
+  Plan best;
+  const int shared = sharedTriangles(a, b);
+  if (shared < 1 || !linkConditionHolds(a, b)) return best;
+  auto consider = [&](uint32_t r, uint32_t k, const Vec3& pos) {
+    Plan p{r, k, pos, 0};
+    p.cost = cost(p);
+    if (p.cost < best.cost && fanStaysValid(p)) best = p;
+  };
+  if (kind_[a] == kFree && kind_[b] == kFree) {
+    const uint32_t k = std::min(a, b), r = std::max(a, b);
+    const Quadric q = quadric_[a] + quadric_[b];
+    double x, y, z;
+    if (q.minimizer(&x, &y, &z)) consider(r, k, {x + origin_.x, y + origin_.y, z + origin_.z});
+    const Vec3& pa = mesh_.positions[a];
+    const Vec3& pb = mesh_.positions[b];
+    consider(r, k, pa);
+    consider(r, k, pb);
+    consider(r, k, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
+    return best;
+  }
+  if (mayRemoveOnto(a, b, shared)) consider(a, b, mesh_.positions[b]);
+  if (mayRemoveOnto(b, a, shared)) consider(b, a, mesh_.positions[a]);
+  return best;
+}
+
+// The exact heap (GH97) over every remaining edge, with re-evaluation of the
+// edges around the kept vertex after each contraction; an edge popped with a
+// stale evaluation is re-evaluated and pushed back.
+void Simplifier::heapStage(double bound) {
+  std::vector<HeapEntry> entries;
+  const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
+  std::vector<uint32_t> ring;
+  for (uint32_t a = 0; a < n; ++a) {
+    if (kind_[a] == kDead || vt_.of(a).empty()) continue;
+    ringOf(a, ring);
+    for (uint32_t b : ring) {
+      if (b < a || (kind_[a] == kLocked && kind_[b] == kLocked)) continue;
+      const Plan p = evaluateEdge(a, b);
+      if (p.valid()) entries.push_back({p.cost, a, b, version_[a], version_[b]});
+    }
+  }
+  std::priority_queue<HeapEntry> heap(std::less<HeapEntry>(), std::move(entries));
+  while (!heap.empty() && !targetReached()) {
+    const HeapEntry e = heap.top();
+    heap.pop();
+    if (kind_[e.a] == kDead || kind_[e.b] == kDead || version_[e.a] != e.stampA || version_[e.b] != e.stampB)
+      continue;
+    const Plan p = evaluateEdge(e.a, e.b);
+    if (!p.valid()) continue;
+    if (p.cost != e.cost) {  // neighbourhood changed since the evaluation
+      heap.push({p.cost, e.a, e.b, e.stampA, e.stampB});
+      continue;
+    }
+    if (!verticalErrorWithin(p, bound)) { ++stats_.rejectedByError; continue; }
+    collapse(p);
+    ++stats_.heapCollapses;
+    ++version_[p.kept];
+    ++version_[p.removed];
+    ringOf(p.kept, ring);
+    for (uint32_t w : ring) {
+      if (kind_[w] == kLocked && kind_[p.kept] == kLocked) continue;
+      const uint32_t a = std::min(w, p.kept), b = std::max(w, p.kept);
+      const Plan q = evaluateEdge(a, b);
+      if (q.valid()) heap.push({q.cost, a, b, version_[a], version_[b]});
+    }
+  }
+}
+
+TileMesh Simplifier::compactResult() {
+  TileMesh out;
+  const std::size_t n = mesh_.positions.size();
+  std::vector<uint32_t> newIndex(n, kNone);
+  for (uint32_t t = 0; t < mesh_.triangles.size(); ++t)
+    if (triAlive_[t])
+      for (uint32_t v : mesh_.triangles[t].v) newIndex[v] = 0;
+  for (uint32_t v = 0; v < n; ++v) {
+    if (newIndex[v] == kNone) continue;
+    newIndex[v] = static_cast<uint32_t>(out.positions.size());
+    out.positions.push_back(mesh_.positions[v]);
+    if (mesh_.hasColors()) {
+      const ColorMoments& m = color_[v];
+      if (useColor_ && m.w > 0)
+        out.colors.push_back({static_cast<float>(m.s0 / m.w), static_cast<float>(m.s1 / m.w),
+                              static_cast<float>(m.s2 / m.w)});
+      else
+        out.colors.push_back(mesh_.colors[v]);
+    }
+  }
+  for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
+    if (!triAlive_[t]) continue;
+    const Tri& tr = mesh_.triangles[t];
+    out.triangles.push_back({{newIndex[tr.v[0]], newIndex[tr.v[1]], newIndex[tr.v[2]]}});
+  }
+  return out;
+}
+
+TileMesh Simplifier::run(SimplifyStats* stats) {
+  const std::size_t n = mesh_.positions.size();
+  stats_.trianglesIn = static_cast<int64_t>(mesh_.triangles.size());
+  if (mesh_.triangles.empty() || grid_.width < 2 || grid_.height < 2) {
+    stats_.trianglesOut = stats_.trianglesIn;
+    if (stats) *stats = stats_;
+    return std::move(mesh_);
+  }
+  origin_ = {grid_.xs.front(), grid_.ys.back(), mesh_.positions[mesh_.triangles[0].v[0]].z};
+  useColor_ = mesh_.hasColors() && opt_.colorWeight > 0 && opt_.method == SimplifyMethod::kImproved;
+  colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
+  minArea2_ = 1e-6 * frame_.dx * frame_.dy;
+  aliveTriangles_ = stats_.trianglesIn;
+  targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * stats_.trianglesIn)) : 0;
+  triAlive_.assign(mesh_.triangles.size(), 1);
+  retry_.assign(n, 1);
+  touched_.assign(n, 0);
+  version_.assign(n, 0);
+  vt_.build(mesh_.triangles, n);
+  initQuadricsAndColors();
+  classifyVertices();
+  segmentPlanarRegions();
+
+  const bool ratioMode = opt_.ratio > 0;
+  std::vector<double> bounds;
+  if (opt_.method == SimplifyMethod::kPlainHeap) {
+    bounds.push_back(ratioMode ? kInf : opt_.maxError);
+  } else if (ratioMode) {
+    for (double b = 0.05; b < 200; b *= std::sqrt(2.0)) bounds.push_back(b);
+    bounds.push_back(kInf);
+  } else {
+    for (int k = 4; k >= 0; --k) bounds.push_back(opt_.maxError * std::pow(2.0, -0.5 * k));
+  }
+  for (double bound : bounds) {
+    if (targetReached()) break;
+    if (opt_.method == SimplifyMethod::kImproved) bucketStage(bound);
+    if (targetReached()) break;
+    heapStage(bound);
+  }
+  TileMesh out = compactResult();
+  stats_.trianglesOut = static_cast<int64_t>(out.triangles.size());
+  if (stats) *stats = stats_;
+  return out;
+}
+
+}  // namespace
+
+TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyOptions& options,
+                      SimplifyStats* stats) {
+  Simplifier s(grid, std::move(gridMesh), options);
+  return s.run(stats);
+}
+
+VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid, const Rect& region) {
+  VerticalError err;
+  if (grid.width < 1 || grid.height < 1) return err;
+  const GridFrame frame = GridFrame::of(grid);
+  std::vector<uint8_t> seen(grid.z.size(), 0);
+  double sum2 = 0;
+  for (const Tri& t : mesh.triangles) {
+    const Vec3& a = mesh.positions[t.v[0]];
+    const Vec3& b = mesh.positions[t.v[1]];
+    const Vec3& c = mesh.positions[t.v[2]];
+    if (!(orient2d(a, b, c) > 0)) continue;  // a flipped or flat triangle covers nothing
+    const TrianglePlane plane = planeOf(a, b, c);
+    forEachPixelInTriangle(grid, frame, a, b, c, [&](int col, int row) {
+      const std::size_t k = grid.index(col, row);
+      const double x = grid.xs[col], y = grid.ys[row];
+      if (seen[k] || std::isnan(grid.z[k])) return true;
+      if (!(x >= region.xmin && x < region.xmax && y > region.ymin && y <= region.ymax)) return true;
+      seen[k] = 1;
+      const double d = std::fabs(plane.at(x, y) - grid.z[k]);
+      sum2 += d * d;
+      err.max = std::max(err.max, d);
+      ++err.samples;
+      return true;
+    });
+  }
+  err.rmse = err.samples > 0 ? std::sqrt(sum2 / static_cast<double>(err.samples)) : 0;
+  return err;
+}
+
+}  // namespace landmesh

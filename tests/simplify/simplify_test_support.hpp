@@ -1,0 +1,131 @@
+// Helpers for the simplifier's tests: grids made in memory, the real DSMs of
+// ../shared/data read through GDAL, and the invariant checks.
+#pragma once
+
+#include <gdal.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "landmesh/core/height_grid.hpp"
+#include "landmesh/core/mesh.hpp"
+#include "landmesh/simplify/triangle_raster.hpp"
+
+namespace landmesh::test {
+
+// A w x h window with pixel size `pixel` metres, column 0 centred at
+// x = pixel/2, row 0 (north) at y = (h - 1/2) pixel, heights z(col, row).
+inline HeightGrid makeGrid(int w, int h, double pixel, const std::function<float(int, int)>& z) {
+  HeightGrid g;
+  g.width = w;
+  g.height = h;
+  g.z.resize(static_cast<std::size_t>(w) * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) g.z[g.index(i, j)] = z(i, j);
+  for (int i = 0; i < w; ++i) g.xs.push_back((i + 0.5) * pixel);
+  for (int j = 0; j < h; ++j) g.ys.push_back((h - j - 0.5) * pixel);
+  return g;
+}
+
+// Reads a whole single-band DSM (nodata -> NaN) and, when orthoPath is not
+// empty, its RGB orthophoto on the same grid as colours in [0, 1].
+inline bool readDsm(const std::string& dsmPath, const std::string& orthoPath, HeightGrid* g) {
+  GDALAllRegister();
+  GDALDatasetH ds = GDALOpen(dsmPath.c_str(), GA_ReadOnly);
+  if (!ds) return false;
+  const int w = GDALGetRasterXSize(ds), h = GDALGetRasterYSize(ds);
+  double gt[6] = {0, 1, 0, 0, 0, -1};
+  GDALGetGeoTransform(ds, gt);
+  GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+  int hasNodata = 0;
+  const double nodata = GDALGetRasterNoDataValue(band, &hasNodata);
+  g->width = w;
+  g->height = h;
+  g->z.resize(static_cast<std::size_t>(w) * h);
+  const CPLErr err = GDALRasterIO(band, GF_Read, 0, 0, w, h, g->z.data(), w, h, GDT_Float32, 0, 0);
+  GDALClose(ds);
+  if (err != CE_None) return false;
+  for (float& v : g->z)
+    if ((hasNodata && v == static_cast<float>(nodata)) || !std::isfinite(v)) v = NAN;
+  g->xs.clear();
+  g->ys.clear();
+  for (int i = 0; i < w; ++i) g->xs.push_back((i + 0.5) * gt[1]);
+  for (int j = 0; j < h; ++j) g->ys.push_back((h - j - 0.5) * -gt[5]);
+  if (orthoPath.empty()) return true;
+  GDALDatasetH o = GDALOpen(orthoPath.c_str(), GA_ReadOnly);
+  if (!o || GDALGetRasterXSize(o) != w || GDALGetRasterYSize(o) != h || GDALGetRasterCount(o) < 3) {
+    if (o) GDALClose(o);
+    return false;
+  }
+  std::vector<uint8_t> rgb(static_cast<std::size_t>(w) * h * 3);
+  int bands[3] = {1, 2, 3};
+  const CPLErr e2 = GDALDatasetRasterIO(o, GF_Read, 0, 0, w, h, rgb.data(), w, h, GDT_Byte, 3, bands, 3,
+                                        3 * w, 1);
+  GDALClose(o);
+  if (e2 != CE_None) return false;
+  g->colors.resize(static_cast<std::size_t>(w) * h);
+  for (std::size_t k = 0; k < g->colors.size(); ++k)
+    g->colors[k] = {rgb[3 * k] / 255.0f, rgb[3 * k + 1] / 255.0f, rgb[3 * k + 2] / 255.0f};
+  return true;
+}
+
+inline Rect windowRect(const HeightGrid& g) {
+  return {g.xs.front() - 1, g.ys.back() - 1, g.xs.back() + 1, g.ys.front() + 1};
+}
+
+// Which pixel centres the mesh covers (1) and how often (a valid height
+// field without overlap covers each interior centre once; centres on edges
+// are counted by every triangle touching them, so only 0 / >0 is compared).
+inline std::vector<uint8_t> coverage(const TileMesh& m, const HeightGrid& g) {
+  std::vector<uint8_t> cov(g.z.size(), 0);
+  const GridFrame f = GridFrame::of(g);
+  for (const Tri& t : m.triangles) {
+    forEachPixelInTriangle(g, f, m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]],
+                           [&](int c, int r) {
+                             cov[g.index(c, r)] = 1;
+                             return true;
+                           });
+  }
+  return cov;
+}
+
+inline double projectedArea(const TileMesh& m) {
+  double a = 0;
+  for (const Tri& t : m.triangles) a += orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]);
+  return a / 2;
+}
+
+// The height-field and border invariants of simplifyTile: no flipped or
+// zero-area triangle seen from above; the same footprint (covered pixel
+// centres and projected area, so nothing overlaps and holes stay holes);
+// every vertex inside the window, exactly on a border line when on it (to
+// 1 micrometre), corners kept.
+inline void expectTileInvariants(const TileMesh& in, const TileMesh& out, const HeightGrid& g) {
+  int64_t flipped = 0;
+  for (const Tri& t : out.triangles)
+    flipped += !(orient2d(out.positions[t.v[0]], out.positions[t.v[1]], out.positions[t.v[2]]) > 0);
+  EXPECT_EQ(flipped, 0) << "flipped or zero-area triangles seen from above";
+  const double ain = projectedArea(in), aout = projectedArea(out);
+  EXPECT_NEAR(aout, ain, 1e-9 * ain) << "footprint area changed";
+  EXPECT_TRUE(coverage(in, g) == coverage(out, g)) << "covered pixel centres changed (holes or borders moved)";
+  const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
+  for (const Vec3& p : out.positions) {
+    EXPECT_GE(p.x, xw);
+    EXPECT_LE(p.x, xe);
+    EXPECT_GE(p.y, ys);
+    EXPECT_LE(p.y, yn);
+    if (std::fabs(p.x - xw) < 1e-6) EXPECT_EQ(p.x, xw);
+    if (std::fabs(p.x - xe) < 1e-6) EXPECT_EQ(p.x, xe);
+    if (std::fabs(p.y - yn) < 1e-6) EXPECT_EQ(p.y, yn);
+    if (std::fabs(p.y - ys) < 1e-6) EXPECT_EQ(p.y, ys);
+  }
+  if (out.colors.size() != 0) EXPECT_EQ(out.colors.size(), out.positions.size());
+  for (const Tri& t : out.triangles)
+    for (uint32_t v : t.v) ASSERT_LT(v, out.positions.size());
+}
+
+}  // namespace landmesh::test

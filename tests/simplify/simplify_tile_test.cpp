@@ -1,0 +1,218 @@
+#include "landmesh/simplify/simplify_tile.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+
+#include "landmesh/grid/grid_mesh.hpp"
+#include "simplify/simplify_test_support.hpp"
+#include "test_support.hpp"
+
+namespace landmesh {
+namespace {
+
+using test::expectTileInvariants;
+using test::makeGrid;
+using test::windowRect;
+
+SimplifyOptions errorMode(double maxError) {
+  SimplifyOptions o;
+  o.maxError = maxError;
+  return o;
+}
+
+TEST(SimplifyTile, TiltedPlaneCollapsesToTwoTriangles) {
+  const HeightGrid g = makeGrid(12, 9, 0.5, [](int i, int j) { return float(0.25 * i - 0.125 * j + 7.0); });
+  const TileMesh in = buildGridMesh(g);
+  SimplifyStats st;
+  const TileMesh out = simplifyTile(g, in, errorMode(0.01), &st);
+  EXPECT_EQ(out.triangles.size(), 2u);
+  EXPECT_EQ(out.positions.size(), 4u);
+  EXPECT_EQ(st.trianglesIn, 176);
+  EXPECT_EQ(st.trianglesOut, 2);
+  expectTileInvariants(in, out, g);
+  EXPECT_LT(measureVerticalError(out, g, windowRect(g)).max, 1e-5);
+}
+
+TEST(SimplifyTile, StepEdgeSurvives) {
+  const HeightGrid g = makeGrid(20, 16, 0.2, [](int i, int) { return i < 10 ? 100.0f : 104.0f; });
+  const TileMesh in = buildGridMesh(g);
+  const TileMesh out = simplifyTile(g, in, errorMode(0.05));
+  expectTileInvariants(in, out, g);
+  const VerticalError e = measureVerticalError(out, g, windowRect(g));
+  EXPECT_EQ(e.samples, 20 * 16);
+  EXPECT_LE(e.max, 0.05);
+  // Two flat sides joined by one strip of wall triangles: a handful remain.
+  EXPECT_LE(out.triangles.size(), 12u);
+  EXPECT_GE(out.triangles.size(), 4u);
+}
+
+TEST(SimplifyTile, SingleSpikeSurvivesTightMaxError) {
+  const HeightGrid g = makeGrid(15, 15, 0.2, [](int i, int j) { return i == 7 && j == 6 ? 53.0f : 50.0f; });
+  const TileMesh in = buildGridMesh(g);
+  const TileMesh out = simplifyTile(g, in, errorMode(0.1));
+  expectTileInvariants(in, out, g);
+  bool spike = false;
+  for (const Vec3& p : out.positions) spike |= p.x == g.xs[7] && p.y == g.ys[6] && p.z == 53.0;
+  EXPECT_TRUE(spike);
+  EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.1);
+  EXPECT_LE(out.triangles.size(), 10u);
+  // With a loose bound the spike may go.
+  const TileMesh loose = simplifyTile(g, in, errorMode(5.0));
+  EXPECT_EQ(loose.triangles.size(), 2u);
+}
+
+TEST(SimplifyTile, MeasureVerticalErrorIsExact) {
+  const HeightGrid g = makeGrid(5, 5, 1.0, [](int i, int j) { return i == 2 && j == 2 ? 2.0f : 0.0f; });
+  const TileMesh in = buildGridMesh(g);
+  const VerticalError self = measureVerticalError(in, g, windowRect(g));
+  EXPECT_EQ(self.samples, 25);
+  EXPECT_EQ(self.max, 0.0);
+  // Two triangles on the four corners: every sample is at 0 but the centre (2 m).
+  TileMesh two;
+  two.positions = {{0.5, 0.5, 0}, {4.5, 0.5, 0}, {4.5, 4.5, 0}, {0.5, 4.5, 0}};
+  two.triangles = {{{0, 1, 2}}, {{0, 2, 3}}};
+  const VerticalError e = measureVerticalError(two, g, windowRect(g));
+  EXPECT_EQ(e.samples, 25);
+  EXPECT_DOUBLE_EQ(e.max, 2.0);
+  EXPECT_NEAR(e.rmse, std::sqrt(4.0 / 25.0), 1e-12);
+  // Region half-open: [xmin, xmax) x (ymin, ymax]: columns 0..1, rows with y in (2, 5].
+  const VerticalError part = measureVerticalError(two, g, {0.0, 2.0, 2.0, 5.0});
+  EXPECT_EQ(part.samples, 6);  // 2 columns x 3 rows
+}
+
+// A rough random scene: rolling ground, boxes (buildings), a spike field
+// (trees), noise, nodata holes, random colours; heights in metres.
+HeightGrid randomScene(uint32_t seed, int w, int h, double holeFraction) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  struct Box { int x0, y0, x1, y1; float z; };
+  std::vector<Box> boxes;
+  for (int k = 0; k < 6; ++k) {
+    const int x0 = int(u(rng) * w), y0 = int(u(rng) * h);
+    boxes.push_back({x0, y0, x0 + 3 + int(u(rng) * 15), y0 + 3 + int(u(rng) * 15), float(3 + u(rng) * 10)});
+  }
+  std::vector<float> noise(static_cast<std::size_t>(w) * h);
+  for (float& n : noise) n = float((u(rng) - 0.5) * 0.06);
+  std::vector<uint8_t> hole(noise.size(), 0);
+  for (int k = 0; k < int(holeFraction * w * h / 4); ++k) {
+    const int x = int(u(rng) * (w - 1)), y = int(u(rng) * (h - 1));
+    hole[y * w + x] = hole[y * w + x + 1] = hole[(y + 1) * w + x] = 1;
+  }
+  const double phase = u(rng) * 6;
+  HeightGrid g = makeGrid(w, h, 0.25, [&](int i, int j) {
+    if (hole[j * w + i]) return NAN;
+    double z = 200 + 2 * std::sin(0.05 * i + phase) + 1.5 * std::cos(0.07 * j);
+    for (const Box& b : boxes)
+      if (i >= b.x0 && i < b.x1 && j >= b.y0 && j < b.y1) z += b.z;
+    if ((i * 7 + j * 13) % 97 == 0) z += 4;
+    return float(z + noise[j * w + i]);
+  });
+  g.colors.resize(g.z.size());
+  for (Rgb& c : g.colors) c = {float(u(rng)), float(u(rng)), float(u(rng))};
+  return g;
+}
+
+TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    const HeightGrid g = randomScene(seed, 45 + 7 * seed, 40 + 5 * seed, seed % 2 ? 0.03 : 0.0);
+    const TileMesh in = buildGridMesh(g);
+    for (double maxError : {0.05, 0.3, 1.0}) {
+      SCOPED_TRACE("seed " + std::to_string(seed) + " maxError " + std::to_string(maxError));
+      SimplifyStats st;
+      const TileMesh out = simplifyTile(g, in, errorMode(maxError), &st);
+      expectTileInvariants(in, out, g);
+      const VerticalError e = measureVerticalError(out, g, windowRect(g));
+      EXPECT_EQ(e.samples, measureVerticalError(in, g, windowRect(g)).samples);
+      EXPECT_LE(e.max, maxError);
+      EXPECT_LT(st.trianglesOut, st.trianglesIn);
+    }
+  }
+}
+
+TEST(SimplifyTile, RatioModeStopsAtTarget) {
+  const HeightGrid g = randomScene(11, 80, 70, 0.02);
+  const TileMesh in = buildGridMesh(g);
+  for (SimplifyMethod method : {SimplifyMethod::kImproved, SimplifyMethod::kPlainHeap}) {
+    SimplifyOptions o;
+    o.ratio = 0.05;
+    o.method = method;
+    SimplifyStats st;
+    const TileMesh out = simplifyTile(g, in, o, &st);
+    expectTileInvariants(in, out, g);
+    const int64_t target = std::llround(0.05 * double(in.triangles.size()));
+    EXPECT_LE(st.trianglesOut, target);
+    EXPECT_GE(st.trianglesOut, target - 2);
+  }
+}
+
+TEST(SimplifyTile, PlainHeapKeepsInvariantsAndBound) {
+  const HeightGrid g = randomScene(5, 60, 50, 0.03);
+  const TileMesh in = buildGridMesh(g);
+  SimplifyOptions o = errorMode(0.3);
+  o.method = SimplifyMethod::kPlainHeap;
+  const TileMesh out = simplifyTile(g, in, o);
+  expectTileInvariants(in, out, g);
+  EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.3);
+}
+
+TEST(SimplifyTile, Deterministic) {
+  const HeightGrid g = randomScene(3, 70, 60, 0.03);
+  const TileMesh in = buildGridMesh(g);
+  EXPECT_TRUE(simplifyTile(g, in, errorMode(0.2)) == simplifyTile(g, in, errorMode(0.2)));
+}
+
+TEST(SimplifyTile, ColourEdgeOnFlatGroundSurvives) {
+  // Flat ground, a red square on grey: with colour the outline keeps
+  // vertices, without colour everything collapses to two triangles.
+  HeightGrid g = makeGrid(24, 24, 0.2, [](int, int) { return 10.0f; });
+  g.colors.resize(g.z.size());
+  for (int j = 0; j < 24; ++j)
+    for (int i = 0; i < 24; ++i)
+      g.colors[g.index(i, j)] = (i >= 8 && i < 16 && j >= 8 && j < 16) ? Rgb{0.9f, 0.1f, 0.1f} : Rgb{0.5f, 0.5f, 0.5f};
+  const TileMesh in = buildGridMesh(g);
+  SimplifyOptions o;
+  o.ratio = 0.05;  // 46 of 1058 triangles
+  const TileMesh withColour = simplifyTile(g, in, o);
+  expectTileInvariants(in, withColour, g);
+  int red = 0;
+  for (const Rgb& c : withColour.colors) red += c.r > 0.8f && c.g < 0.2f;
+  EXPECT_GE(red, 4) << "the red square's corners should stay red vertices";
+  o.colorWeight = 0;
+  const TileMesh noColour = simplifyTile(g, in, errorMode(0.01));
+  EXPECT_EQ(noColour.triangles.size(), 2u);
+}
+
+void checkRealTile(const std::string& dsm, const std::string& ortho) {
+  HeightGrid g;
+  ASSERT_TRUE(test::readDsm(dsm, ortho, &g));
+  const TileMesh in = buildGridMesh(g);
+  for (double maxError : {0.1, 0.5}) {
+    SCOPED_TRACE("maxError " + std::to_string(maxError));
+    SimplifyStats st;
+    const TileMesh out = simplifyTile(g, in, errorMode(maxError), &st);
+    expectTileInvariants(in, out, g);
+    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, maxError);
+    if (maxError >= 0.5) EXPECT_LT(st.trianglesOut, st.trianglesIn / 3);
+  }
+  SimplifyOptions o;
+  o.ratio = 0.005;
+  const TileMesh out = simplifyTile(g, in, o);
+  expectTileInvariants(in, out, g);
+}
+
+TEST(SimplifyTile, RealBresseVillage) {
+  LANDMESH_REQUIRE_SHARED(dsm, "ign-bresse-village/dsm_050cm_holes.tif");
+  LANDMESH_REQUIRE_SHARED(ortho, "ign-bresse-village/ortho_rgb_050cm_filled.tif");
+  checkRealTile(dsm, ortho);
+}
+
+TEST(SimplifyTile, RealMontpellierCentre) {
+  LANDMESH_REQUIRE_SHARED(dsm, "ign-montpellier-centre/dsm_050cm_holes.tif");
+  checkRealTile(dsm, "");
+}
+
+}  // namespace
+}  // namespace landmesh
