@@ -268,6 +268,7 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
         t.welded[k] = it->second;
       }
       if (pos.size() >= (1u << 31)) return Status::badInput(t.objPath + ": too many vertices for the evaluator");
+      t.mesh.positions = {};  // welded copies in `pos` from here on
     }
   }
   rep.vertices = static_cast<int64_t>(pos.size());
@@ -279,6 +280,12 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
   // Triangles on welded vertices; orientation and degeneracy.
   std::vector<std::array<uint32_t, 3>> tris;
   std::vector<char> usable;  // rasterised: three distinct vertices and a non-zero area
+  {
+    size_t n = 0;
+    for (const auto& t : tiles) n += t.mesh.faces.size();
+    tris.reserve(n);
+    usable.reserve(n);
+  }
   for (const auto& t : tiles)
     for (const auto& f : t.mesh.faces) {
       std::array<uint32_t, 3> w{t.welded[f.v[0]], t.welded[f.v[1]], t.welded[f.v[2]]};

@@ -84,12 +84,13 @@ void writeTileJpeg(const fs::path& path, int c0, bool invert) {
   tjDestroy(tj);
 }
 
-void writeReport(const fs::path& dir, int64_t Cs, int64_t Nw, int64_t Nh, int64_t Ws = kW, int64_t Hs = kH) {
+void writeReport(const fs::path& dir, int64_t Cs, int64_t Nw, int64_t Nh, int64_t Ws = kW, int64_t Hs = kH,
+                 int64_t sampling = 1) {
   nlohmann::json j;
   j["version"] = "test";
   j["origin"] = {kWest, kSouth, 0.0};
   j["plan"] = {{"Cs", Cs}, {"Ws", Ws}, {"Hs", Hs}, {"Nw", Nw}, {"Nh", Nh}};
-  j["options"] = {{"tile_size", Cs}, {"overlap", 1}, {"sampling", 1}};
+  j["options"] = {{"tile_size", Cs}, {"overlap", 1}, {"sampling", sampling}};
   std::ofstream(dir / "report.json") << j.dump(2);
 }
 
@@ -402,6 +403,42 @@ TEST(RunEvaluator, MissingTileOfThePlanIsCountedAndLeavesPixelsUncovered) {
   EXPECT_EQ(r.missingTiles, 1);
   EXPECT_GT(r.uncovered, 0);
   EXPECT_EQ(r.cracks, 3);  // the west tile's seam edges
+}
+
+TEST(RunEvaluator, SampledGridWithClippedLastColumnIsTheReference) {
+  // 7 x 8 pixels at s = 2: sampled 4 x 4 (last column block [6, 7), centre
+  // x = 6.5), Cs = 2, 2 x 2 tiles cut at x = 4 and y = 4.
+  fs::path dir = test::tempDir("eval_sampled_run");
+  fs::create_directories(dir / "tiles");
+  const int W = 7, H = 8;
+  writeDsm(dir / "dsm.tif", W, H, [](int c, int r) { return plane(c + 0.5, H - r - 0.5); });
+  writeReport(dir, 2, 2, 2, 4, 4, 2);
+  const std::vector<std::vector<double>> xs = {{1, 3, 4}, {4, 5, 6.5}};
+  const std::vector<std::vector<double>> ys = {{7, 5, 4}, {4, 3, 1}};
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 2; ++c)
+      writeObj(dir / "tiles" / (std::to_string(r) + "_" + std::to_string(c) + ".obj"),
+               gridTile(xs[static_cast<size_t>(c)], ys[static_cast<size_t>(r)], plane), false);
+  EvalOptions o;
+  o.outDir = dir.string();
+  o.dsmPath = (dir / "dsm.tif").string();
+  EvalReport rep;
+  Status st = evaluateRun(o, &rep);
+  ASSERT_TRUE(st.isOk()) << st.message();
+  EXPECT_EQ(rep.tiles, 4);
+  EXPECT_EQ(rep.cracks, 0);
+  EXPECT_EQ(rep.tJunctions, 0);
+  EXPECT_EQ(rep.boundaryEdges, 4 * 4);
+  EXPECT_EQ(rep.validPixels, 16);
+  EXPECT_EQ(rep.interiorPixels, 4);
+  EXPECT_EQ(rep.coveredOnce, 4);
+  EXPECT_EQ(rep.overlapOther, 0);
+  EXPECT_EQ(rep.errorSamples, 16);
+  EXPECT_LT(rep.maxError, 1e-5);  // the block mean of a plane is the plane at the block centre
+
+  // The same folder judged at the wrong sampling is refused.
+  o.sampling = 1;
+  EXPECT_EQ(evaluateRun(o, &rep).kind(), StatusKind::kBadInput);
 }
 
 TEST(EvalObjReader, AcceptsTheUsualFaceFormsAndFanTriangulates) {
