@@ -1,0 +1,42 @@
+// Everything `landmesh run` needs, as plain values (filled by the command
+// line in apps/landmesh/main.cpp, or by tests and benchmarks directly).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "landmesh/core/status.hpp"
+#include "landmesh/simplify/simplify_tile.hpp"
+#include "landmesh/stitch/stitch_seam.hpp"
+#include "landmesh/tiling/tile_plan.hpp"
+
+namespace landmesh {
+
+struct OutputFormats {
+  bool vrml = true;  // DIR/scene.wrl + DIR/tiles/R_C.wrl
+  bool obj = true;   // DIR/tiles/R_C.obj + .mtl
+};
+
+// Parses a comma-separated list such as "vrml,obj". kBadInput naming
+// --formats for an unknown or not yet supported entry.
+Status parseFormats(const std::string& list, OutputFormats* out);
+std::vector<std::string> formatNames(const OutputFormats& formats);
+
+struct RunConfig {
+  std::string dsmPath;
+  std::string orthoPath;  // empty: untextured, colour plays no part
+  std::string outDir;
+  TilingParams tiling;
+  bool simplify = true;  // false: keep the full grid mesh
+  SimplifyOptions simplifyOptions;
+  StitchOptions stitchOptions;
+  OutputFormats formats;
+  int threads = 0;          // 0: all cores
+  int jpegQuality = 85;     // 1..100
+  int denseTiles = 0;       // tiles in the dense stages at once; 0: 2 x threads
+  bool force = false;       // write into a non-empty folder that is not a landmesh run
+  bool quiet = false;
+  std::string commandLine;  // for the report
+};
+
+}  // namespace landmesh

@@ -1,0 +1,27 @@
+// The whole run: validate inputs, plan, stream every tile through the flow
+// graph (read window -> grid mesh -> simplify -> cut -> seam merge -> write),
+// then write the scene root and report.json.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "landmesh/core/status.hpp"
+#include "landmesh/pipeline/run_config.hpp"
+
+namespace landmesh {
+
+struct RunOutcome {
+  nlohmann::json report;   // what report.json holds
+  std::string summary;     // one line for the log
+};
+
+// Runs landmesh. Returns kBadInput (exit 2) before any work for bad options
+// or inputs, with one line naming the file or option; kRuntime (exit 1)
+// when tiles failed (each named in report.json and in the message), after
+// the other tiles were finished; ok otherwise.
+Status runLandmesh(const RunConfig& config, RunOutcome* outcome);
+
+// The tiling plan of a DSM as JSON (for `landmesh plan`).
+Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann::json* out);
+
+}  // namespace landmesh

@@ -1,0 +1,69 @@
+// The messages that travel through the flow graph, one tile each. A tile's
+// Status travels with it: a failed tile is forwarded (never dropped) so its
+// limiter token is returned and its neighbours are not kept waiting.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "landmesh/core/height_grid.hpp"
+#include "landmesh/core/mesh.hpp"
+#include "landmesh/core/status.hpp"
+#include "landmesh/simplify/simplify_tile.hpp"
+#include "landmesh/stitch/stitch_seam.hpp"
+#include "landmesh/tiling/tile_plan.hpp"
+
+namespace landmesh {
+
+// Sides of a tile, in the fixed order seams are applied.
+enum Side : int { kWest = 0, kEast = 1, kNorth = 2, kSouth = 3 };
+
+// Seconds spent in each stage for one tile (thread time).
+struct StageSeconds {
+  double read = 0, mesh = 0, simplify = 0, cut = 0, stitch = 0, texture = 0, write = 0;
+  StageSeconds& operator+=(const StageSeconds& o) {
+    read += o.read, mesh += o.mesh, simplify += o.simplify, cut += o.cut, stitch += o.stitch, texture += o.texture,
+        write += o.write;
+    return *this;
+  }
+};
+
+struct TileResult {
+  TileKey key;
+  Status status;
+  int64_t trianglesIn = 0;   // grid triangles of the core (before simplification)
+  int64_t trianglesOut = 0;  // written triangles
+  VerticalError error;       // simplified + cut tile against its core's pixels
+  double zmin = 0, zmax = 0; // height range of the written mesh (metres)
+  StageSeconds seconds;
+};
+
+// A tile in the dense stages (holds a limiter token).
+struct DenseTile {
+  TileResult result;
+  HeightGrid grid;
+  TileMesh mesh;
+};
+
+// A cut tile waiting for its neighbours: compressed mesh and its seam sides.
+struct ParkedTile {
+  TileResult result;
+  std::vector<uint8_t> packedMesh;
+  std::array<std::vector<SeamPoint>, 4> sides;  // by Side; empty when no neighbour
+};
+
+// A tile whose seams are all merged: ready to be stitched and written.
+struct WriteJob {
+  std::shared_ptr<ParkedTile> tile;
+  std::array<bool, 4> stitched{};               // seam merged with a live neighbour
+  std::array<std::vector<Vec3>, 4> merged;      // the seam's final points, by Side
+};
+
+using DensePtr = std::shared_ptr<DenseTile>;
+using ParkedPtr = std::shared_ptr<ParkedTile>;
+using WritePtr = std::shared_ptr<WriteJob>;
+using ResultPtr = std::shared_ptr<TileResult>;
+
+}  // namespace landmesh

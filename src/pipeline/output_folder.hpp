@@ -1,0 +1,18 @@
+// The output folder contract: DIR/tiles, DIR/.landmesh (bookkeeping and
+// temporary files). A folder that holds anything but a previous landmesh
+// run is refused unless forced, so a user's files are never overwritten.
+#pragma once
+
+#include <filesystem>
+
+#include "landmesh/core/status.hpp"
+
+namespace landmesh {
+
+// Creates DIR/tiles and DIR/.landmesh/tmp. A previous run's outputs are
+// removed first (a new run starts clean). kBadInput naming --out when DIR
+// is a file, or is non-empty and not a landmesh run and !force; kRuntime
+// when a folder cannot be created.
+Status prepareOutputFolder(const std::filesystem::path& dir, bool force);
+
+}  // namespace landmesh

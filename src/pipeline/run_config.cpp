@@ -1,0 +1,34 @@
+#include "landmesh/pipeline/run_config.hpp"
+
+#include <sstream>
+
+namespace landmesh {
+
+Status parseFormats(const std::string& list, OutputFormats* out) {
+  OutputFormats f;
+  f.vrml = f.obj = false;
+  std::stringstream in(list);
+  std::string item;
+  int count = 0;
+  while (std::getline(in, item, ',')) {
+    if (item == "vrml") f.vrml = true;
+    else if (item == "obj") f.obj = true;
+    else if (item == "glb" || item == "3dtiles")
+      return Status::badInput("--formats: '" + item + "' is not implemented yet (available: vrml, obj)");
+    else
+      return Status::badInput("--formats: unknown format '" + item + "' (available: vrml, obj)");
+    ++count;
+  }
+  if (count == 0) return Status::badInput("--formats: empty list (available: vrml, obj)");
+  *out = f;
+  return Status::ok();
+}
+
+std::vector<std::string> formatNames(const OutputFormats& f) {
+  std::vector<std::string> names;
+  if (f.vrml) names.push_back("vrml");
+  if (f.obj) names.push_back("obj");
+  return names;
+}
+
+}  // namespace landmesh

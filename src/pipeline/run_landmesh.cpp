@@ -1,0 +1,217 @@
+// The flow graph (the only file that includes oneTBB's flow_graph.h):
+//
+//   source -> limiter -> read -> mesh -> simplify -> cut --+--> seam merge -> write -> done
+//                ^                                          |   (serial)   (parallel) (serial)
+//                +------------ token back (port 1) ---------+
+//
+// The limiter bounds the tiles in the dense stages (read .. cut). A tile
+// gives its token back as soon as its cut mesh is packed, before it waits
+// for its neighbours in the seam-merge stage, so the graph cannot deadlock
+// however many tiles a row has. Every message carries the tile's Status, so
+// a failed tile flows to the end like any other.
+#include "landmesh/pipeline/run_landmesh.hpp"
+
+#include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/flow_graph.h>
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "landmesh/io/atomic_file.hpp"
+#include "landmesh/io/tile_formats.hpp"
+#include "landmesh/pipeline/seam_board.hpp"
+#include "output_folder.hpp"
+#include "progress.hpp"
+#include "run_report.hpp"
+#include "tile_stages.hpp"
+
+namespace landmesh {
+namespace flow = oneapi::tbb::flow;
+
+namespace {
+
+// Runs one stage body, turning an escaping exception (allocation failure)
+// into the tile's status instead of cancelling the graph.
+template <class F>
+void guarded(TileResult& r, F&& body) {
+  try {
+    body();
+  } catch (const std::exception& e) {
+    r.status = Status::runtime(std::string("tile ") + r.key.name() + ": " + e.what());
+  }
+}
+
+Status prepareContext(const RunConfig& config, RunContext* ctx) {
+  ctx->config = config;
+  LANDMESH_RETURN_IF_ERROR(inspectRaster(config.dsmPath, "--dsm", &ctx->dsm));
+  if (!config.orthoPath.empty()) {
+    RasterInfo ortho;
+    LANDMESH_RETURN_IF_ERROR(inspectRaster(config.orthoPath, "--ortho", &ortho));
+    ctx->ortho = ortho;
+  }
+  LANDMESH_RETURN_IF_ERROR(validateInputs(ctx->dsm, ctx->ortho ? &*ctx->ortho : nullptr));
+  LANDMESH_RETURN_IF_ERROR(makeTilePlan(ctx->dsm.width, ctx->dsm.height, config.tiling, &ctx->plan));
+  ctx->frame = makeRasterFrame(ctx->dsm, config.tiling.sampling);
+  ctx->origin[0] = ctx->dsm.west();
+  ctx->origin[1] = ctx->dsm.south();
+  ctx->origin[2] = 0.0;
+  ctx->outDir = config.outDir;
+  ctx->tilesDir = ctx->outDir / "tiles";
+  ctx->tmpDir = ctx->outDir / ".landmesh" / "tmp";
+  return Status::ok();
+}
+
+}  // namespace
+
+Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann::json* out) {
+  RasterInfo dsm;
+  LANDMESH_RETURN_IF_ERROR(inspectRaster(dsmPath, "--dsm", &dsm));
+  LANDMESH_RETURN_IF_ERROR(validateInputs(dsm, nullptr));
+  TilePlan plan;
+  LANDMESH_RETURN_IF_ERROR(makeTilePlan(dsm.width, dsm.height, tiling, &plan));
+  *out = planToJson(plan);
+  (*out)["dsm"] = inputToJson(dsm);
+  return Status::ok();
+}
+
+Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
+  const auto start = std::chrono::steady_clock::now();
+  RunContext ctx;
+  LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
+  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force));
+
+  const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
+  oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
+                                          static_cast<std::size_t>(threads));
+  const int64_t tileCount = ctx.plan.tileCount();
+  const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
+
+  RunTotals totals(ctx.plan);
+  Progress progress(tileCount, config.quiet);
+  SeamBoard board(ctx.plan, config.stitchOptions);
+  std::atomic<int64_t> nextTile{0};
+  oneapi::tbb::enumerable_thread_specific<std::unique_ptr<TileReader>> readers;
+  // The calling thread's own reader (opened once per thread, never shared).
+  auto readerFor = [&](TileResult& r) -> TileReader* {
+    std::unique_ptr<TileReader>& reader = readers.local();
+    if (!reader) {
+      Status s = TileReader::open(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr, ctx.frame, &reader);
+      if (!s.isOk()) {
+        r.status = s.withContext("tile " + r.key.name());
+        return nullptr;
+      }
+    }
+    return reader.get();
+  };
+
+  flow::graph g;
+  flow::input_node<int64_t> source(g, [&](oneapi::tbb::flow_control& fc) -> int64_t {
+    const int64_t i = nextTile.fetch_add(1);
+    if (i >= tileCount) {
+      fc.stop();
+      return 0;
+    }
+    return i;
+  });
+  flow::limiter_node<int64_t, long> limiter(g, tokens);
+  flow::function_node<int64_t, DensePtr> read(g, flow::unlimited, [&](int64_t index) {
+    auto tile = std::make_shared<DenseTile>();
+    tile->result.key = ctx.plan.keyOf(index);
+    guarded(tile->result, [&] {
+      if (TileReader* reader = readerFor(tile->result)) readStage(ctx, *reader, *tile);
+    });
+    return tile;
+  });
+  flow::function_node<DensePtr, DensePtr> mesh(g, flow::unlimited, [&](DensePtr tile) {
+    guarded(tile->result, [&] { meshStage(ctx, *tile); });
+    return tile;
+  });
+  flow::function_node<DensePtr, DensePtr> simplify(g, flow::unlimited, [&](DensePtr tile) {
+    guarded(tile->result, [&] { simplifyStage(ctx, *tile); });
+    return tile;
+  });
+  using CutNode = flow::multifunction_node<DensePtr, std::tuple<ParkedPtr, long>>;
+  CutNode cut(g, flow::unlimited, [&](DensePtr tile, CutNode::output_ports_type& ports) {
+    ParkedPtr parked;
+    try {
+      parked = cutStage(ctx, *tile);
+    } catch (const std::exception& e) {
+      parked = std::make_shared<ParkedTile>();
+      parked->result = tile->result;
+      parked->result.status = Status::runtime("tile " + tile->result.key.name() + ": " + e.what());
+    }
+    tile.reset();
+    std::get<1>(ports).try_put(1);  // token back before waiting for neighbours
+    std::get<0>(ports).try_put(std::move(parked));
+  });
+  using SeamNode = flow::multifunction_node<ParkedPtr, std::tuple<WritePtr>>;
+  SeamNode seam(g, flow::serial, [&](ParkedPtr parked, SeamNode::output_ports_type& ports) {
+    std::vector<WritePtr> ready;
+    try {
+      ready = board.add(std::move(parked));
+    } catch (const std::exception& e) {
+      totals.fatal(Status::runtime(std::string("seam merge: ") + e.what()));
+    }
+    totals.noteWaiting(board.waiting());
+    for (WritePtr& job : ready) std::get<0>(ports).try_put(std::move(job));
+  });
+  flow::function_node<WritePtr, ResultPtr> write(g, flow::unlimited, [&](WritePtr job) {
+    ResultPtr result;
+    TileResult scratch = job->tile->result;
+    guarded(scratch, [&] {
+      TileReader* reader = ctx.ortho ? readerFor(scratch) : nullptr;
+      if (!scratch.status.isOk()) {
+        result = std::make_shared<TileResult>(scratch);
+        return;
+      }
+      result = writeStage(ctx, reader, *job);
+    });
+    if (!result) result = std::make_shared<TileResult>(scratch);
+    return result;
+  });
+  flow::function_node<ResultPtr, flow::continue_msg> done(g, flow::serial, [&](ResultPtr result) {
+    totals.add(*result);
+    progress.tileDone(!result->status.isOk());
+    return flow::continue_msg();
+  });
+
+  flow::make_edge(source, limiter);
+  flow::make_edge(limiter, read);
+  flow::make_edge(read, mesh);
+  flow::make_edge(mesh, simplify);
+  flow::make_edge(simplify, cut);
+  flow::make_edge(flow::output_port<1>(cut), limiter.decrementer());
+  flow::make_edge(flow::output_port<0>(cut), seam);
+  flow::make_edge(flow::output_port<0>(seam), write);
+  flow::make_edge(write, done);
+  source.activate();
+  g.wait_for_all();
+  progress.finish();
+
+  if (totals.done() != tileCount && totals.fatalStatus().isOk()) {
+    totals.fatal(Status::runtime("internal error: " + std::to_string(totals.done()) + " of " +
+                                 std::to_string(tileCount) + " tiles left the graph"));
+  }
+  // The scene root lists the tiles that were written.
+  if (config.formats.vrml && totals.fatalStatus().isOk()) {
+    SceneBounds bounds{ctx.frame.widthMetres(), ctx.frame.heightMetres(), totals.zmin(), totals.zmax()};
+    Status s = writeFileAtomic(ctx.outDir / "scene.wrl", ctx.tmpDir,
+                               formatVrmlScene(totals.writtenTileNames(), bounds,
+                                               "origin " + std::to_string(ctx.origin[0]) + " " +
+                                                   std::to_string(ctx.origin[1]) + " 0 (x = E - x0, y up, z = -(N - y0))"));
+    if (!s.isOk()) totals.fatal(s);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  outcome->report = buildReport(ctx, totals, threads, tokens, seconds);
+  Status reportStatus =
+      writeFileAtomic(ctx.outDir / "report.json", ctx.tmpDir, outcome->report.dump(2) + "\n");
+  outcome->summary = summaryLine(ctx, totals, seconds);
+  if (!totals.fatalStatus().isOk()) return totals.fatalStatus();
+  if (!reportStatus.isOk()) return reportStatus;
+  return totals.failureStatus();
+}
+
+}  // namespace landmesh

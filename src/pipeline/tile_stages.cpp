@@ -1,0 +1,165 @@
+#include "tile_stages.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "landmesh/cut/cut_to_core.hpp"
+#include "landmesh/grid/grid_mesh.hpp"
+#include "landmesh/io/atomic_file.hpp"
+#include "landmesh/io/mesh_codec.hpp"
+#include "landmesh/io/tile_formats.hpp"
+#include "landmesh/texture/texture_tile.hpp"
+
+namespace landmesh {
+namespace {
+
+class StageTimer {
+ public:
+  explicit StageTimer(double& slot) : slot_(slot), start_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() { slot_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  double& slot_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+void fail(TileResult& r, const Status& s) { r.status = s.withContext("tile " + r.key.name()); }
+
+}  // namespace
+
+Rect RunContext::coreGround(TileKey k) const {
+  const PixelRect c = plan.core(k);
+  return {frame.edgeX(c.x0), frame.edgeY(c.y1), frame.edgeX(c.x1), frame.edgeY(c.y0)};
+}
+
+CutSides RunContext::cutSides(TileKey k) const {
+  return {plan.hasWest(k), plan.hasEast(k), plan.hasNorth(k), plan.hasSouth(k)};
+}
+
+SeamLine RunContext::seamLine(TileKey k, Side side) const {
+  const Rect c = coreGround(k);
+  switch (side) {
+    case kWest: return {true, c.xmin};
+    case kEast: return {true, c.xmax};
+    case kNorth: return {false, c.ymax};
+    default: return {false, c.ymin};
+  }
+}
+
+void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile) {
+  StageTimer timer(tile.result.seconds.read);
+  const PixelRect window = ctx.plan.meshWindow(tile.result.key);
+  Status s = reader.readHeights(window, &tile.grid);
+  const bool wantColors = ctx.config.simplify && ctx.config.simplifyOptions.colorWeight > 0 && reader.hasOrtho();
+  if (s.isOk() && wantColors) s = reader.readColors(window, &tile.grid);
+  if (!s.isOk()) fail(tile.result, s);
+}
+
+void meshStage(const RunContext& ctx, DenseTile& tile) {
+  if (!tile.result.status.isOk()) return;
+  StageTimer timer(tile.result.seconds.mesh);
+  tile.mesh = buildGridMesh(tile.grid);
+  // Grid triangles of the core: those whose centroid lies in it (half-open),
+  // so that the tiles' counts add up to the whole raster's grid.
+  const Rect core = ctx.coreGround(tile.result.key);
+  int64_t inCore = 0;
+  for (const Tri& t : tile.mesh.triangles) {
+    const Vec3 &a = tile.mesh.positions[t.v[0]], &b = tile.mesh.positions[t.v[1]], &c = tile.mesh.positions[t.v[2]];
+    const double x = (a.x + b.x + c.x) / 3.0, y = (a.y + b.y + c.y) / 3.0;
+    inCore += x >= core.xmin && x < core.xmax && y > core.ymin && y <= core.ymax;
+  }
+  tile.result.trianglesIn = inCore;
+}
+
+void simplifyStage(const RunContext& ctx, DenseTile& tile) {
+  if (!tile.result.status.isOk() || !ctx.config.simplify) return;
+  StageTimer timer(tile.result.seconds.simplify);
+  tile.mesh = simplifyTile(tile.grid, std::move(tile.mesh), ctx.config.simplifyOptions);
+}
+
+ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
+  auto parked = std::make_shared<ParkedTile>();
+  parked->result = tile.result;
+  TileResult& r = parked->result;
+  if (r.status.isOk()) {
+    StageTimer timer(r.seconds.cut);
+    const TileKey k = r.key;
+    const Rect core = ctx.coreGround(k);
+    const CutSides sides = ctx.cutSides(k);
+    TileMesh cut = cutToCore(tile.mesh, core, sides);
+    pinSeamEnds(cut, tile.grid, core, sides);
+    r.error = measureVerticalError(cut, tile.grid, core);
+    r.trianglesOut = static_cast<int64_t>(cut.triangles.size());
+    const bool has[4] = {sides.west, sides.east, sides.north, sides.south};
+    for (int s = 0; s < 4; ++s) {
+      if (has[s]) parked->sides[s] = extractSeamSide(cut, ctx.seamLine(k, static_cast<Side>(s)));
+    }
+    Status st = packMesh(cut, &parked->packedMesh);
+    if (!st.isOk()) fail(r, st);
+  }
+  // Release the dense data now: the token goes back right after this.
+  tile.grid = HeightGrid();
+  tile.mesh = TileMesh();
+  return parked;
+}
+
+ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
+  auto result = std::make_shared<TileResult>(job.tile->result);
+  TileResult& r = *result;
+  if (!r.status.isOk()) return result;
+  const TileKey k = r.key;
+  TileMesh mesh;
+  {
+    StageTimer timer(r.seconds.stitch);
+    Status st = unpackMesh(job.tile->packedMesh, &mesh);
+    std::vector<uint8_t>().swap(job.tile->packedMesh);
+    if (!st.isOk()) {
+      fail(r, st);
+      return result;
+    }
+    for (int s = 0; s < 4; ++s) {
+      if (job.stitched[s]) applySeam(mesh, ctx.seamLine(k, static_cast<Side>(s)), job.merged[s]);
+    }
+    r.trianglesOut = static_cast<int64_t>(mesh.triangles.size());
+    r.zmin = mesh.positions.empty() ? 0.0 : mesh.positions[0].z;
+    r.zmax = r.zmin;
+    for (const Vec3& p : mesh.positions) r.zmin = std::min(r.zmin, p.z), r.zmax = std::max(r.zmax, p.z);
+  }
+  const Rect core = ctx.coreGround(k);
+  TileText text;
+  text.name = k.name();
+  text.origin[0] = ctx.origin[0];
+  text.origin[1] = ctx.origin[1];
+  text.origin[2] = ctx.origin[2];
+  std::vector<Uv> uv;
+  if (ctx.ortho && reader) {
+    StageTimer timer(r.seconds.texture);
+    auto [w, h] = textureSize(*ctx.ortho, core);
+    std::vector<uint8_t> rgb, jpeg;
+    Status st = reader->readTexture(core, w, h, &rgb);
+    if (st.isOk()) st = encodeJpeg(rgb.data(), w, h, ctx.config.jpegQuality, &jpeg);
+    if (st.isOk()) {
+      text.textureFile = text.name + ".jpg";
+      st = writeFileAtomic(ctx.tilesDir / text.textureFile, ctx.tmpDir,
+                           std::string_view(reinterpret_cast<const char*>(jpeg.data()), jpeg.size()));
+    }
+    if (!st.isOk()) {
+      fail(r, st);
+      return result;
+    }
+    uv = projectTextureCoordinates(mesh, core);
+  }
+  StageTimer timer(r.seconds.write);
+  Status st;
+  if (ctx.config.formats.obj) {
+    st = writeFileAtomic(ctx.tilesDir / (text.name + ".mtl"), ctx.tmpDir, formatMtl(text));
+    if (st.isOk()) st = writeFileAtomic(ctx.tilesDir / (text.name + ".obj"), ctx.tmpDir, formatObj(mesh, uv, text));
+  }
+  if (st.isOk() && ctx.config.formats.vrml) {
+    st = writeFileAtomic(ctx.tilesDir / (text.name + ".wrl"), ctx.tmpDir, formatVrmlTile(mesh, uv, text));
+  }
+  if (!st.isOk()) fail(r, st);
+  return result;
+}
+
+}  // namespace landmesh

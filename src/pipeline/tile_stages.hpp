@@ -1,0 +1,46 @@
+// The per-tile work of each stage of the flow graph, as plain functions (no
+// TBB here: src/pipeline/flow_graph_run.cpp wires them). Each takes the
+// tile's message, does its step, and records its status and time; a stage
+// given a failed tile passes it on untouched.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include "landmesh/core/raster_frame.hpp"
+#include "landmesh/pipeline/run_config.hpp"
+#include "landmesh/pipeline/tile_work.hpp"
+#include "landmesh/tiling/raster_source.hpp"
+
+namespace landmesh {
+
+// What every stage needs to know about the run (read-only while it runs).
+struct RunContext {
+  RunConfig config;
+  TilePlan plan;
+  RasterFrame frame;
+  RasterInfo dsm;
+  std::optional<RasterInfo> ortho;
+  std::filesystem::path outDir, tilesDir, tmpDir;
+  double origin[3] = {0, 0, 0};  // DSM west, south, 0 (CRS units)
+
+  // The core of tile k in the raster frame (metres, pixel edges).
+  Rect coreGround(TileKey k) const;
+  CutSides cutSides(TileKey k) const;
+  SeamLine seamLine(TileKey k, Side side) const;
+};
+
+// Step 1: reads the tile's mesh window (heights; colours when there is an
+// ortho and colour is weighted). On failure the status names file and tile.
+void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile);
+// Step 2: the grid mesh.
+void meshStage(const RunContext& ctx, DenseTile& tile);
+// Step 3: simplification (a no-op when config.simplify is false).
+void simplifyStage(const RunContext& ctx, DenseTile& tile);
+// Step 4: cut at the core, measure the error, pin seam ends, extract the
+// seam sides and pack the mesh. The dense data is released.
+ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile);
+// Steps 5 (apply the merged seams) and 6 (texture), then the writers.
+ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job);
+
+}  // namespace landmesh
