@@ -376,7 +376,8 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
     std::sort(bverts.begin(), bverts.end());
     bverts.erase(std::unique(bverts.begin(), bverts.end()), bverts.end());
     for (uint32_t v : bverts) grid[cellKey(colOf(pos[v].x), rowOf(pos[v].y))].push_back(v);
-    const double tol = 1e-7;
+    // 1e-6 m, not less: the writer rounds x and y to 6 decimals (5e-7 m).
+    const double tol = 1e-6;
     std::vector<uint32_t> cand;
     for (const auto& [ia, ib] : boundary) {
       const Vec3 &a = pos[ia], &b = pos[ib];
@@ -454,7 +455,7 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
           us[static_cast<size_t>(k)] = tile.mesh.uvs[static_cast<size_t>(face.vt[k])][0];
           vs[static_cast<size_t>(k)] = tile.mesh.uvs[static_cast<size_t>(face.vt[k])][1];
         }
-      const double tol = 1e-7;
+      const double tol = 1e-6;  // metres: nodata contact on the closed triangle, above the writer's rounding
       const double xmin = std::min({A.x, B.x, C.x}) - tol, xmax = std::max({A.x, B.x, C.x}) + tol;
       const double ymin = std::min({A.y, B.y, C.y}) - tol, ymax = std::max({A.y, B.y, C.y}) + tol;
       const int64_t i0 = std::lower_bound(dsm.xs.begin(), dsm.xs.end(), xmin) - dsm.xs.begin();

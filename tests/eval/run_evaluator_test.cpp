@@ -49,17 +49,20 @@ std::array<uint8_t, 3> orthoColour(int col, int row) {
   return {static_cast<uint8_t>(40 + 20 * col), static_cast<uint8_t>(60 + 15 * row), 120};
 }
 
-void writeOrtho(const fs::path& path) {
+// The orthophoto over the DSM's extent with `k` x `k` ortho pixels per DSM
+// pixel, each of the colour of the DSM pixel it lies in.
+void writeOrtho(const fs::path& path, int k = 1) {
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
-  GDALDataset* ds = drv->Create(path.c_str(), kW, kH, 3, GDT_Byte, nullptr);
+  const int w = kW * k, h = kH * k;
+  GDALDataset* ds = drv->Create(path.c_str(), w, h, 3, GDT_Byte, nullptr);
   ASSERT_NE(ds, nullptr);
-  double gt[6] = {kWest, 1.0, 0.0, kSouth + kH, 0.0, -1.0};
+  double gt[6] = {kWest, 1.0 / k, 0.0, kSouth + kH, 0.0, -1.0 / k};
   ds->SetGeoTransform(gt);
   for (int b = 0; b < 3; ++b) {
-    std::vector<uint8_t> plane(kW * kH);
-    for (int r = 0; r < kH; ++r)
-      for (int c = 0; c < kW; ++c) plane[static_cast<size_t>(r * kW + c)] = orthoColour(c, r)[static_cast<size_t>(b)];
-    ASSERT_EQ(ds->GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, kW, kH, plane.data(), kW, kH, GDT_Byte, 0, 0, nullptr),
+    std::vector<uint8_t> plane(static_cast<size_t>(w * h));
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c) plane[static_cast<size_t>(r * w + c)] = orthoColour(c / k, r / k)[static_cast<size_t>(b)];
+    ASSERT_EQ(ds->GetRasterBand(b + 1)->RasterIO(GF_Write, 0, 0, w, h, plane.data(), w, h, GDT_Byte, 0, 0, nullptr),
               CE_None);
   }
   GDALClose(ds);
@@ -349,6 +352,18 @@ TEST(RunEvaluator, TextureErrorIsSmallForTheOrthoAndLargeForAWrongImage) {
   EXPECT_GT(bad.textureWorstTileMeanAbs, 40.0);
   EXPECT_GT(bad.textureMeanAbs, 20.0);
   EXPECT_LT(bad.textureMeanAbs, bad.textureWorstTileMeanAbs);
+}
+
+TEST(RunEvaluator, TextureIsComparedThroughBothGeotransformsWhenTheOrthoGridDiffers) {
+  TwoTileRun run("eval_texture_grid", 0.0, true);
+  writeOrtho(run.dir / "ortho.tif", 2);  // 0.5 m ortho pixels
+  run.options.orthoPath = (run.dir / "ortho.tif").string();
+  run.write(/*withMtl=*/true);
+  writeTileJpeg(run.dir / "tiles" / "0_0.jpg", 0, false);
+  writeTileJpeg(run.dir / "tiles" / "0_1.jpg", 4, false);
+  EvalReport r = run.evaluate();
+  EXPECT_EQ(r.textureSamples, kW * kH);
+  EXPECT_LT(r.textureMeanAbs, 2.0);
 }
 
 TEST(RunEvaluator, MissingReportJsonIsBadInputNamingTheFile) {

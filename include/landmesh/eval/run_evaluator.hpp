@@ -51,12 +51,17 @@ struct EvalReport {
 
   // Topology (on welded vertices).
   int64_t boundaryEdges = 0;     // edges with one triangle
-  int64_t cracks = 0;            // boundary edges not on the raster hull and not next to nodata
+  // Boundary edges not on one side of the raster hull (the rectangle through
+  // the outermost sampled pixel centres, 1e-6 m) and not within 1.5 sampled
+  // pixels of an invalid sampled pixel centre (a nodata rim).
+  int64_t cracks = 0;
   int64_t nonManifoldEdges = 0;  // edges with more than two triangles
   int64_t misorientedEdges = 0;  // edges with two triangles using them in the same direction
   int64_t flipped = 0;           // clockwise seen from above (negative projected area)
   int64_t degenerate = 0;        // zero projected area, or a repeated welded vertex
-  int64_t tJunctions = 0;        // (vertex, boundary edge) pairs with the vertex strictly inside the edge
+  // (vertex, boundary edge) pairs with the vertex strictly inside the edge,
+  // within 1e-6 m of its line in x-y (the OBJ writer rounds x, y to 1e-6 m).
+  int64_t tJunctions = 0;
   // Triangles with an invalid (nodata) sampled pixel centre in their closed
   // projection (as a vertex, on an edge or inside).
   int64_t nodataTouching = 0;
