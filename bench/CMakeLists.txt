@@ -1,1 +1,14 @@
-# Benchmarks: see bench/README.md
+# Benchmarks (not tests): programs that print a human table and JSON lines.
+# Only the benchmarks link meshoptimizer (Debian libmeshoptimizer-dev), the
+# reference the simplifier is compared against.
+find_path(MESHOPTIMIZER_INCLUDE_DIR meshoptimizer.h)
+find_library(MESHOPTIMIZER_LIBRARY meshoptimizer)
+if(NOT MESHOPTIMIZER_INCLUDE_DIR OR NOT MESHOPTIMIZER_LIBRARY)
+  message(WARNING "meshoptimizer not found (apt-get install libmeshoptimizer-dev): simplify_bench is not built")
+  return()
+endif()
+
+add_executable(simplify_bench simplify_bench.cpp)
+target_include_directories(simplify_bench PRIVATE ${MESHOPTIMIZER_INCLUDE_DIR})
+target_link_libraries(simplify_bench PRIVATE landmesh_lib ${MESHOPTIMIZER_LIBRARY})
+target_compile_definitions(simplify_bench PRIVATE LANDMESH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -21,8 +21,8 @@
 // - every collapse is checked exactly against the DSM pixels under the
 //   changed triangles (the vertical maxError guarantee), and against flips
 //   and zero-area triangles seen from above;
-// - collapses run in stages of growing vertical bound (maxError/4 ...
-//   maxError, or 5 cm upwards in ratio mode) so that small errors go first
+// - collapses run in stages of growing vertical bound (maxError/4,
+//   maxError/2, maxError; or 5 cm doubling upwards in ratio mode) so that small errors go first
 //   and, in ratio mode, the maximum error at the target is kept low;
 // - window-border vertices only collapse along their border line onto a
 //   neighbour on the same line (so x or y stays bitwise the same), corners,
@@ -155,7 +155,6 @@ class Simplifier {
   void collapse(const Plan& p);
   // The two queues.
   void bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out);
-  int64_t bucketPass(double bound);
   void bucketStage(double bound);
   Plan evaluateEdge(uint32_t a, uint32_t b);
   void heapStage(double bound);
@@ -175,12 +174,12 @@ class Simplifier {
 
   std::vector<Quadric> quadric_;
   std::vector<ColorMoments> color_;
-  std::vector<uint8_t> kind_, planar_, retry_;
-  std::vector<uint32_t> touched_, version_;
+  std::vector<uint8_t> kind_, planar_, queued_;
+  std::vector<std::vector<uint32_t>> buckets_;
+  std::vector<uint32_t> version_;
   std::vector<uint8_t> triAlive_;
   VertexTriangles vt_;
   int64_t aliveTriangles_ = 0, targetTriangles_ = 0;
-  uint32_t passStamp_ = 0;
   SimplifyStats stats_;
 
   // Scratch (no allocation per collapse once grown).
@@ -308,13 +307,26 @@ void Simplifier::segmentPlanarRegions() {
   }
 }
 
+// The neighbours of v, unsorted, each once. A free vertex has a closed
+// manifold fan (kept so by the link condition): its neighbours are exactly
+// the "next" vertices of its triangles.
 void Simplifier::ringOf(uint32_t v, std::vector<uint32_t>& out) const {
   out.clear();
-  for (uint32_t t : vt_.of(v))
-    for (uint32_t w : mesh_.triangles[t].v)
-      if (w != v) out.push_back(w);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  const bool closed = kind_[v] == kFree;
+  for (uint32_t t : vt_.of(v)) {
+    const Tri& tr = mesh_.triangles[t];
+    const int k = tr.v[0] == v ? 0 : (tr.v[1] == v ? 1 : 2);
+    out.push_back(tr.v[(k + 1) % 3]);
+    if (!closed) out.push_back(tr.v[(k + 2) % 3]);
+  }
+  if (closed) return;
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    bool seen = false;
+    for (std::size_t j = 0; j < m && !seen; ++j) seen = out[j] == out[i];
+    if (!seen) out[m++] = out[i];
+  }
+  out.resize(m);
 }
 
 int Simplifier::sharedTriangles(uint32_t a, uint32_t b) const {
@@ -333,13 +345,8 @@ bool Simplifier::linkConditionHolds(uint32_t a, uint32_t b) {
   ringOf(a, ringA_);
   ringOf(b, ringB_);
   int common = 0;
-  auto i = ringA_.begin();
-  auto j = ringB_.begin();
-  while (i != ringA_.end() && j != ringB_.end()) {
-    if (*i < *j) ++i;
-    else if (*j < *i) ++j;
-    else { ++common; ++i; ++j; }
-  }
+  for (uint32_t x : ringA_)
+    for (uint32_t y : ringB_) common += x == y;
   return common == sharedTriangles(a, b);
 }
 
@@ -452,7 +459,7 @@ void Simplifier::bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>
   out.clear();
   ringOf(u, ringA_);
   for (uint32_t v : ringA_) {
-    if (!mayRemoveOnto(u, v, sharedTriangles(u, v))) continue;
+    if (!mayRemoveOnto(u, v, kind_[u] == kFree ? 2 : sharedTriangles(u, v))) continue;
     Plan p{u, v, mesh_.positions[v], 0};
     out.push_back({cost(p), v});
   }
@@ -468,62 +475,58 @@ int bucketOf(double cost) {
   return std::clamp(b, 1, kBuckets - 1);
 }
 
-// One pass of the bucket queue: candidates of planar vertices bucket-sorted
-// by cheap error (half an octave per bucket, vertex order inside a bucket),
-// then contracted in that order, skipping any whose star touches a star
-// already changed in this pass, so one pass contracts an independent set of
-// many pairs.
-int64_t Simplifier::bucketPass(double bound) {
+// The bucket queue of the planar regions: candidates (planar vertices,
+// with their cheapest removal target by the cheap error) sorted into
+// half-octave buckets of that error; the lowest bucket is drained in one
+// step, every pair of it contracted unless its re-evaluated error has moved
+// it to a higher bucket; neighbours of a contraction are re-queued with
+// their new error. No exact ordering inside a bucket (LIFO), no solve.
+void Simplifier::bucketStage(double bound) {
   constexpr int kBuckets = 256;
-  struct Candidate { uint32_t u; int bucket; };
-  static thread_local std::vector<Candidate> cands;
-  static thread_local std::vector<uint32_t> counts, order;
-  cands.clear();
+  buckets_.resize(kBuckets);
+  for (auto& b : buckets_) b.clear();
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
-  for (uint32_t u = 0; u < n; ++u) {
-    if (!retry_[u] || !planar_[u] || kind_[u] == kLocked || kind_[u] == kDead) continue;
+  auto enqueue = [&](uint32_t u, int* cursor) {
+    if (queued_[u] || !planar_[u] || kind_[u] == kLocked || kind_[u] == kDead) return;
     bestTargets(u, targets_);
-    if (targets_.empty()) { retry_[u] = 0; continue; }
-    cands.push_back({u, bucketOf(targets_.front().first)});
-  }
-  counts.assign(kBuckets + 1, 0);
-  for (const Candidate& c : cands) ++counts[c.bucket + 1];
-  for (int b = 0; b < kBuckets; ++b) counts[b + 1] += counts[b];
-  order.resize(cands.size());
-  for (const Candidate& c : cands) order[counts[c.bucket]++] = c.u;
-
-  ++passStamp_;
-  int64_t accepted = 0;
-  for (uint32_t u : order) {
-    if (targetReached()) break;
-    if (touched_[u] == passStamp_) continue;
+    if (targets_.empty()) return;
+    const int b = bucketOf(targets_.front().first);
+    buckets_[b].push_back(u);
+    queued_[u] = 1;
+    if (cursor && b < *cursor) *cursor = b;
+  };
+  std::fill(queued_.begin(), queued_.end(), 0);
+  for (uint32_t u = 0; u < n; ++u) enqueue(u, nullptr);
+  ++stats_.bucketPasses;
+  int cursor = 0;
+  while (cursor < kBuckets && !targetReached()) {
+    if (buckets_[cursor].empty()) { ++cursor; continue; }
+    const uint32_t u = buckets_[cursor].back();
+    buckets_[cursor].pop_back();
+    queued_[u] = 0;
+    if (kind_[u] == kDead) continue;
+    bestTargets(u, targets_);
+    if (targets_.empty()) continue;
+    const int b = bucketOf(targets_.front().first);
+    if (b > cursor) {
+      buckets_[b].push_back(u);
+      queued_[u] = 1;
+      continue;
+    }
     ringOf(u, ringU_);
-    bool free = true;
-    for (uint32_t w : ringU_) free &= touched_[w] != passStamp_;
-    if (!free) continue;
-    bestTargets(u, targets_);
-    bool done = false;
-    for (std::size_t t = 0; t < targets_.size() && t < 3 && !done; ++t) {
+    for (std::size_t t = 0; t < targets_.size() && t < 3; ++t) {
       const uint32_t v = targets_[t].second;
       const Plan p{u, v, mesh_.positions[v], targets_[t].first};
       if (!linkConditionHolds(u, v) || !fanStaysValid(p)) continue;
       if (!verticalErrorWithin(p, bound)) { ++stats_.rejectedByError; continue; }
       collapse(p);
-      touched_[u] = passStamp_;
-      for (uint32_t w : ringU_) { touched_[w] = passStamp_; retry_[w] = 1; }
-      done = true;
+      ++stats_.bucketCollapses;
+      for (uint32_t w : ringU_) {
+        if (queued_[w]) continue;  // re-evaluated when popped
+        enqueue(w, &cursor);
+      }
+      break;
     }
-    if (done) ++accepted;
-    else retry_[u] = 0;
-  }
-  ++stats_.bucketPasses;
-  stats_.bucketCollapses += accepted;
-  return accepted;
-}
-
-void Simplifier::bucketStage(double bound) {
-  std::fill(retry_.begin(), retry_.end(), 1);
-  while (!targetReached() && bucketPass(bound) > 0) {
   }
 }
 
@@ -643,8 +646,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   aliveTriangles_ = stats_.trianglesIn;
   targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * stats_.trianglesIn)) : 0;
   triAlive_.assign(mesh_.triangles.size(), 1);
-  retry_.assign(n, 1);
-  touched_.assign(n, 0);
+  queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);
   initQuadricsAndColors();
@@ -656,10 +658,10 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   if (opt_.method == SimplifyMethod::kPlainHeap) {
     bounds.push_back(ratioMode ? kInf : opt_.maxError);
   } else if (ratioMode) {
-    for (double b = 0.05; b < 200; b *= std::sqrt(2.0)) bounds.push_back(b);
+    for (double b = 0.05; b < 200; b *= 2) bounds.push_back(b);
     bounds.push_back(kInf);
   } else {
-    for (int k = 4; k >= 0; --k) bounds.push_back(opt_.maxError * std::pow(2.0, -0.5 * k));
+    for (int k = 2; k >= 0; --k) bounds.push_back(opt_.maxError * std::pow(2.0, -k));
   }
   for (double bound : bounds) {
     if (targetReached()) break;

@@ -53,7 +53,7 @@ struct SimplifyStats {
   int64_t planarVertices = 0;     // vertices in planar regions (segmentation)
   int64_t bucketCollapses = 0;    // collapses made by the bucket queue passes
   int64_t heapCollapses = 0;      // collapses made by the exact heap
-  int64_t bucketPasses = 0;       // bucket queue passes run
+  int64_t bucketPasses = 0;       // bucket queue drains run (one per error stage)
   int64_t rejectedByError = 0;    // collapses refused by the exact vertical check
 };
 
