@@ -177,9 +177,19 @@ TEST(SimplifyTile, ColourEdgeOnFlatGroundSurvives) {
   o.ratio = 0.05;  // 46 of 1058 triangles
   const TileMesh withColour = simplifyTile(g, in, o);
   expectTileInvariants(in, withColour, g);
-  int red = 0;
-  for (const Rgb& c : withColour.colors) red += c.r > 0.8f && c.g < 0.2f;
-  EXPECT_GE(red, 4) << "the red square's corners should stay red vertices";
+  // Vertices within one pixel of the red square's outline (pixel centres
+  // 7.5 .. 15.5 in grid units) mark the colour edge the metric keeps.
+  auto nearOutline = [&](const TileMesh& m) {
+    int n = 0;
+    for (const Vec3& p : m.positions) {
+      const double i = p.x / 0.2 - 0.5, j = (24 * 0.2 - p.y) / 0.2 - 0.5;
+      const bool insideBand = i > 6.5 && i < 16.5 && j > 6.5 && j < 16.5;
+      const bool core = i > 8.5 && i < 14.5 && j > 8.5 && j < 14.5;
+      n += insideBand && !core;
+    }
+    return n;
+  };
+  EXPECT_GE(nearOutline(withColour), 4) << "the red square's outline should keep vertices";
   o.colorWeight = 0;
   const TileMesh noColour = simplifyTile(g, in, errorMode(0.01));
   EXPECT_EQ(noColour.triangles.size(), 2u);
