@@ -27,6 +27,7 @@
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
+#include "landmesh/cut/cut_to_core.hpp"
 
 namespace landmesh {
 
@@ -42,37 +43,86 @@ struct SeamLine {
 
 struct SeamPoint {
   Vec3 position;
-  // Interval (along the line, metres) the vertex may slide within without
-  // flipping or degenerating any adjacent triangle (seen from above).
+  // Interval (absolute coordinates along the line, metres) the vertex may
+  // slide within without flipping or degenerating any adjacent triangle seen
+  // from above: slideMin <= along(position) <= slideMax. It keeps every
+  // adjacent triangle at >= kSlideMinAreaRatio of its area (seen from above)
+  // and stays strictly between the neighbouring points on the line. It is
+  // empty (slideMin == slideMax == along(position)) for points that must not
+  // slide: run ends (seam ends, points next to nodata, isolated points) and
+  // points sharing a triangle with a boundary vertex off the line (which
+  // another seam may move or split, see applySeam()).
   double slideMin = 0, slideMax = 0;
   // True when a boundary edge of the mesh joins this point to the next one.
+  // Maximal connected sequences are "runs"; gaps between runs are nodata.
   bool connectedToNext = false;
 };
 
+// Smallest fraction of its area (seen from above) a triangle keeps when one
+// of its seam vertices slides within [slideMin, slideMax].
+inline constexpr double kSlideMinAreaRatio = 0.1;
+
 // The boundary vertices of `mesh` lying exactly on `line`, sorted by their
-// coordinate along it. Only vertices on boundary edges that lie on the line
-// are taken (an isolated touching vertex is taken too).
+// coordinate along it (ties by vertex index). Only vertices on boundary
+// edges that lie on the line are taken (an isolated touching vertex is taken
+// too). Pure: depends on the mesh's values only.
 std::vector<SeamPoint> extractSeamSide(const TileMesh& mesh, const SeamLine& line);
 
 struct StitchOptions {
-  double epsilon = 0.05;  // metres: snap distance for stitch-to-point
+  // Metres along the line: a moved point closer than this to a reference
+  // point is stitched to it (stitch-to-point), else split into the reference
+  // edge (stitch-to-edge). Seam/run ends of the reference attract the
+  // nearest moved point at any distance (Figure 5's "corner" case). Either
+  // happens only within the moved point's slide interval.
+  double epsilon = 0.05;
 };
 
-// The seam's final ordered points (positions only), shared by both tiles.
+// The seam's final ordered points (positions only, sorted along the line),
+// shared by both tiles: a pure function of the two sides (same inputs, same
+// bytes). `reference` is the west (vertical line) or north (horizontal line)
+// tile's side, `moved` the other one's, both from extractSeamSide() on the
+// same line. Rules, within each overlap of a reference run and a moved run
+// (points of one side in a gap of the other are kept as they are):
+//   - every reference point is kept bit for bit;
+//   - run end points of the moved side never move along the line;
+//   - a moved point at the same coordinate as a reference point, or stitched
+//     to its nearest reference point (closer than epsilon, or that point is
+//     a run end; the target must be unclaimed, inside its slide interval and
+//     keep the order of the moved points), becomes that reference point;
+//   - any other moved point keeps its coordinate along the line and takes
+//     the reference polyline's height there (linear on the reference edge,
+//     from its lower end: computed once here, used by both tiles).
+// So the seam's height profile is the reference side's, refined.
 std::vector<Vec3> mergeSeam(const std::vector<SeamPoint>& reference, const std::vector<SeamPoint>& moved,
                             const StitchOptions& options);
 
 // Makes the boundary of `mesh` on `line` consist exactly of the points of
-// `merged` that fall within the mesh's own extent on that line: vertices are
-// moved onto their stitched point, boundary edges are split at missing
-// points (fan from the opposite vertex). Never flips a triangle seen from
-// above. Points in gaps of the mesh (nodata) are ignored.
+// `merged` that fall within the mesh's own extent on that line: each own
+// boundary vertex takes the merged point at its coordinate along the line,
+// or, when there is none (it was stitched to a point), the nearest merged
+// point (ties: the lower one), which mergeSeam() guarantees to be its
+// target; then boundary edges on the line are split at the merged points
+// strictly inside them (fan from the opposite vertex; colours interpolated
+// along the edge). Points in gaps of the mesh (nodata) are ignored. Never
+// flips a triangle seen from above when `mesh` is the one `merged` was
+// extracted from, with at most other lines' seams applied since (call it
+// for the tile's cut sides in the fixed order west, east, north, south).
+// Only vertices exactly on the line change; existing vertices keep their
+// index, new ones are appended.
 void applySeam(TileMesh& mesh, const SeamLine& line, const std::vector<Vec3>& merged);
 
 // Sets the height of every vertex of `mesh` that is an end point of a seam
-// (a corner of `core` on a side that is cut, or where a cut line meets the
-// window's outer border) to the sampled grid's bilinear height there.
-struct CutSides;
+// to a value computed from the sampled grid `grid` (the tile's window) only,
+// so every tile around the point computes the same double:
+//   - a corner of `core` where two cut sides meet: bilinear interpolation of
+//     the surrounding pixel centres, weights renormalised over the valid
+//     ones;
+//   - where a cut line meets the window's outer border (the raster hull,
+//     the outer row/column of pixel centres): linear interpolation along
+//     that row/column between its two valid neighbours (or the one valid).
+// `core` is the tile's core (metres, cut lines on pixel edges), `sides` the
+// sides that were cut. Only z changes, so no triangle flips. A vertex must
+// sit exactly on the end point to be pinned (cutToCore guarantees that).
 void pinSeamEnds(TileMesh& mesh, const HeightGrid& grid, const Rect& core, const CutSides& sides);
 
 }  // namespace landmesh
