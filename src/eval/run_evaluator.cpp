@@ -425,6 +425,7 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
 
   // Rasterisation pass.
   std::vector<uint16_t> cover(static_cast<size_t>(dsm.Ws * dsm.Hs), 0);
+  std::vector<char> sampled(static_cast<size_t>(dsm.Ws * dsm.Hs), 0);  // error measured once per pixel
   ErrorAccumulator errAll, errSeam, errInterior;
   double texSum = 0, texWorst = std::nan("");
   size_t triBase = 0;
@@ -473,10 +474,20 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
           const bool valid = dsm.valid(i, j);
           if (!valid && w0 >= -tol * lenBC && w1 >= -tol * lenCA && w2 >= -tol * lenAB) touchesNodata = true;
           const Vec3 S{i + 1 < dsm.Ws ? px + shiftX : px - shiftX, sy, 0};
-          if (!(sg * orient2d(B, C, S) > 0 && sg * orient2d(C, A, S) > 0 && sg * orient2d(A, B, S) > 0)) continue;
-          uint16_t& c = cover[static_cast<size_t>(j * dsm.Ws + i)];
-          if (c < std::numeric_limits<uint16_t>::max()) ++c;
-          if (!valid) continue;
+          // Coverage is decided at the shifted point S (each point in exactly
+          // one triangle of a watertight mesh).
+          if (sg * orient2d(B, C, S) > 0 && sg * orient2d(C, A, S) > 0 && sg * orient2d(A, B, S) > 0) {
+            uint16_t& c = cover[static_cast<size_t>(j * dsm.Ws + i)];
+            if (c < std::numeric_limits<uint16_t>::max()) ++c;
+          }
+          // Error and texture are measured at the pixel centre P itself, on
+          // the first triangle whose closed projection contains it (at S, a
+          // sliver passing between P and S would be extrapolated).
+          const double eps = 1e-12 * std::abs(a2);
+          if (!valid || w0 < -eps || w1 < -eps || w2 < -eps) continue;
+          char& measured = sampled[static_cast<size_t>(j * dsm.Ws + i)];
+          if (measured) continue;
+          measured = 1;
           const double b0 = w0 / std::abs(a2), b1 = w1 / std::abs(a2), b2 = 1.0 - b0 - b1;
           const double e = b0 * A.z + b1 * B.z + b2 * C.z - dsm.at(i, j);
           errAll.add(e);
