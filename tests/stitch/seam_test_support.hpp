@@ -100,13 +100,45 @@ inline Rect coreRect(const RasterFrame& f, const PixelRect& core) {
   return Rect{f.edgeX(core.x0), f.edgeY(core.y1), f.edgeX(core.x1), f.edgeY(core.y0)};
 }
 
+// Moves vertices that are not on the window's border and have no nodata
+// pixel within one pixel, then undoes moves until no triangle flips.
+inline void jitterInterior(const VirtualDsm& d, const PixelRect& w,
+                           const std::map<std::pair<int64_t, int64_t>, uint32_t>& index, double jitter,
+                           std::mt19937& rng, TileMesh& m) {
+  std::uniform_real_distribution<double> u(-jitter * d.pixel, jitter * d.pixel);
+  const std::vector<Vec3> original = m.positions;
+  for (const auto& [cr, v] : index) {
+    const auto [c, r] = cr;
+    if (c == w.x0 || c == w.x1 - 1 || r == w.y0 || r == w.y1 - 1) continue;
+    bool nearNodata = false;
+    for (int64_t rr = std::max<int64_t>(0, r - 1); rr <= std::min(d.Hs - 1, r + 1); ++rr)
+      for (int64_t cc = std::max<int64_t>(0, c - 1); cc <= std::min(d.Ws - 1, c + 1); ++cc)
+        nearNodata = nearNodata || !d.valid(cc, rr);
+    if (nearNodata) continue;
+    m.positions[v].x += u(rng);
+    m.positions[v].y += u(rng);
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const Tri& t : m.triangles)
+      if (!(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]) > 0.0))
+        for (uint32_t v : t.v) {
+          changed = changed || !(m.positions[v] == original[v]);
+          m.positions[v] = original[v];
+        }
+  }
+}
+
 // A random rectilinear sub-grid mesh of window `w`: a random subset of its
 // columns and rows (always the window's border ones, and every column/row
 // within one pixel of a nodata block, so that all tiles see the same hole
 // footprint: exactly the fine cells with a nodata corner), each cell split
 // along a random diagonal, cells touching nodata dropped. `density` is the
-// probability of keeping any other column/row.
-inline TileMesh randomSubgridMesh(const VirtualDsm& d, const PixelRect& w, double density, std::mt19937& rng) {
+// probability of keeping any other column/row. `jitter` (pixels, < 0.5)
+// moves interior vertices away from nodata by up to that much in x and y
+// (undone where a triangle would flip), so seams get thin, varied fans.
+inline TileMesh randomSubgridMesh(const VirtualDsm& d, const PixelRect& w, double density, std::mt19937& rng,
+                                  double jitter = 0.0) {
   const RasterFrame f = d.frame();
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto pick = [&](int64_t lo, int64_t hi, bool columns) {
@@ -143,6 +175,7 @@ inline TileMesh randomSubgridMesh(const VirtualDsm& d, const PixelRect& w, doubl
         m.triangles.push_back({{se, ne, nw}});
       }
     }
+  if (jitter > 0) jitterInterior(d, w, index, jitter, rng, m);
   return m;
 }
 

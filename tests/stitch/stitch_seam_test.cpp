@@ -292,8 +292,8 @@ Layout randomLayout(unsigned seed, std::mt19937& rng) {
   EXPECT_TRUE(makeTilePlan(Ws, Hs, TilingParams{Cs, mu, 1}, &l.plan).isOk());
   const double pixel = pick(rng) % 2 ? 1.0 : 0.5;
   l.dsm = test::makeVirtualDsm(Ws, Hs, pixel, pick(rng) % 3 == 0, rng);
-  const double eps[3] = {0.0, 0.05, 0.3};
-  l.options.epsilon = eps[pick(rng) % 3] * pixel;
+  const double eps[4] = {0.0, 0.05, 0.3, 1.5};
+  l.options.epsilon = eps[pick(rng) % 4] * pixel;
   return l;
 }
 
@@ -333,13 +333,14 @@ void expectSeamless(const Layout& l, const std::vector<TileMesh>& tiles, bool ho
 
 TEST(StitchSeamProperty, RandomSubgridTilesStitchWatertightInAnyOrder) {
   int seams = 0, nonTrivial = 0;
-  for (unsigned seed = 1; seed <= 240; ++seed) {
+  for (unsigned seed = 1; seed <= 400; ++seed) {
     std::mt19937 rng(seed);
     const Layout l = randomLayout(seed, rng);
     std::vector<TileMesh> meshes;
     for (int64_t i = 0; i < l.plan.tileCount(); ++i) {
       const double density = std::uniform_real_distribution<double>(0.15, 1.0)(rng);
-      meshes.push_back(test::randomSubgridMesh(l.dsm, l.plan.meshWindow(l.plan.keyOf(i)), density, rng));
+      const double jitter = seed % 2 ? 0.45 : 0.0;
+      meshes.push_back(test::randomSubgridMesh(l.dsm, l.plan.meshWindow(l.plan.keyOf(i)), density, rng, jitter));
     }
     const auto tiles = test::cutTiles(l.plan, l.dsm, meshes);
     const std::size_t pairs = test::seamPairs(l.plan).size();
@@ -351,8 +352,8 @@ TEST(StitchSeamProperty, RandomSubgridTilesStitchWatertightInAnyOrder) {
     expectSeamless(l, a, true, "seed " + std::to_string(seed));
     if (testing::Test::HasFailure()) break;
   }
-  EXPECT_GT(seams, 240);
-  EXPECT_GT(nonTrivial, 240);  // seams really disagreed and were changed
+  EXPECT_GT(seams, 400);
+  EXPECT_GT(nonTrivial, 400);  // seams really disagreed and were changed
 }
 
 TEST(StitchSeamProperty, WithoutStitchingTheChecksFindCracks) {
@@ -374,7 +375,7 @@ TEST(StitchSeamProperty, WithoutStitchingTheChecksFindCracks) {
 }
 
 TEST(StitchSeamProperty, SimplifiedTilesStitchWatertight) {
-  for (unsigned seed = 1; seed <= 40; ++seed) {
+  for (unsigned seed = 1; seed <= 150; ++seed) {
     std::mt19937 rng(seed * 31 + 7);
     const Layout l = randomLayout(seed, rng);
     std::vector<TileMesh> meshes;
