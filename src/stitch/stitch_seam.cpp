@@ -131,13 +131,17 @@ void computeSlides(const TileMesh& mesh, const SeamLine& line, const std::vector
   }
 }
 
-// Index of the value of sorted `ts` nearest to t; ties go to the lower one.
-// `ts` must not be empty.
-std::size_t nearestIndex(const std::vector<double>& ts, double t) {
-  const std::size_t hi = static_cast<std::size_t>(std::lower_bound(ts.begin(), ts.end(), t) - ts.begin());
+// Index (from `begin`) of the value of sorted [begin, end) nearest to t;
+// ties go to the lower one. The range must not be empty.
+std::size_t nearestIndex(const double* begin, const double* end, double t) {
+  const std::size_t n = static_cast<std::size_t>(end - begin);
+  const std::size_t hi = static_cast<std::size_t>(std::lower_bound(begin, end, t) - begin);
   if (hi == 0) return 0;
-  if (hi == ts.size()) return hi - 1;
-  return t - ts[hi - 1] <= ts[hi] - t ? hi - 1 : hi;
+  if (hi == n) return hi - 1;
+  return t - begin[hi - 1] <= begin[hi] - t ? hi - 1 : hi;
+}
+std::size_t nearestIndex(const std::vector<double>& ts, double t) {
+  return nearestIndex(ts.data(), ts.data() + ts.size(), t);
 }
 
 // The line's direction inferred from the points themselves: on a vertical
@@ -167,11 +171,13 @@ struct SideView {
     }
   }
   bool isRunEnd(std::size_t i) const { return runs[run[i]].first == i || runs[run[i]].second == i; }
-  // The run whose closed extent contains t, or kNone.
+  // The run whose closed extent contains x, or kNone (runs are sorted).
   uint32_t runContaining(double x) const {
-    for (uint32_t r = 0; r < runs.size(); ++r)
-      if (t[runs[r].first] <= x && x <= t[runs[r].second]) return r;
-    return kNone;
+    const auto it = std::upper_bound(runs.begin(), runs.end(), x,
+                                     [&](double v, const std::pair<uint32_t, uint32_t>& r) { return v < t[r.first]; });
+    if (it == runs.begin()) return kNone;
+    const uint32_t r = static_cast<uint32_t>(it - runs.begin()) - 1;
+    return x <= t[runs[r].second] ? r : kNone;
   }
 };
 
@@ -193,10 +199,9 @@ struct MovedFate {
 
 // Nearest reference point of run `r` to x (ties: the lower one).
 uint32_t nearestInRun(const SideView& ref, uint32_t r, double x) {
-  uint32_t best = ref.runs[r].first;
-  for (uint32_t j = ref.runs[r].first; j <= ref.runs[r].second; ++j)
-    if (std::abs(ref.t[j] - x) < std::abs(ref.t[best] - x)) best = j;
-  return best;
+  const double* base = ref.t.data();
+  return ref.runs[r].first +
+         static_cast<uint32_t>(nearestIndex(base + ref.runs[r].first, base + ref.runs[r].second + 1, x));
 }
 
 }  // namespace
