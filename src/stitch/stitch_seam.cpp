@@ -104,7 +104,7 @@ void computeSlides(const TileMesh& mesh, const SeamLine& line, const std::vector
   std::vector<uint32_t> slot(mesh.positions.size(), kNone);
   for (uint32_t i = 0; i < verts.size(); ++i) slot[verts[i]] = i;
   const std::vector<char> boundary = boundaryVertices(mesh);
-  std::vector<char> frozen(points.size(), 0);
+  std::vector<char> frozen(points.size(), 0), nudgeOnly(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const bool runEnd = i == 0 || !points[i - 1].connectedToNext || !points[i].connectedToNext;
     frozen[i] = runEnd;
@@ -120,13 +120,17 @@ void computeSlides(const TileMesh& mesh, const SeamLine& line, const std::vector
       const Vec3& a = mesh.positions[tri.v[(k + 1) % 3]];
       const Vec3& b = mesh.positions[tri.v[(k + 2) % 3]];
       // A boundary vertex off the line may be moved or split by another seam:
-      // never slide jointly with it.
-      const bool nearOtherBoundary = (boundary[tri.v[(k + 1) % 3]] && !line.contains(a)) ||
-                                     (boundary[tri.v[(k + 2) % 3]] && !line.contains(b));
-      if (nearOtherBoundary || !narrowSlide(line, p, a, b, points[s].slideMin, points[s].slideMax)) frozen[s] = 1;
+      // slide by a nudge only (removes near-duplicate seam points).
+      nudgeOnly[s] |= (boundary[tri.v[(k + 1) % 3]] && !line.contains(a)) ||
+                      (boundary[tri.v[(k + 2) % 3]] && !line.contains(b));
+      if (!narrowSlide(line, p, a, b, points[s].slideMin, points[s].slideMax)) frozen[s] = 1;
     }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const double t = line.along(points[i].position);
+    if (nudgeOnly[i]) {
+      points[i].slideMin = std::max(points[i].slideMin, t - kNearBoundaryNudge);
+      points[i].slideMax = std::min(points[i].slideMax, t + kNearBoundaryNudge);
+    }
     if (frozen[i] || !(points[i].slideMin <= t && t <= points[i].slideMax)) points[i].slideMin = points[i].slideMax = t;
   }
 }

@@ -49,9 +49,10 @@ struct SeamPoint {
   // adjacent triangle at >= kSlideMinAreaRatio of its area (seen from above)
   // and stays strictly between the neighbouring points on the line. It is
   // empty (slideMin == slideMax == along(position)) for points that must not
-  // slide: run ends (seam ends, points next to nodata, isolated points) and
-  // points sharing a triangle with a boundary vertex off the line (which
-  // another seam may move or split, see applySeam()).
+  // slide: run ends (seam ends, points next to nodata, isolated points).
+  // Points sharing a triangle with a boundary vertex off the line (which
+  // another seam may move or split, see applySeam()) slide by at most
+  // kNearBoundaryNudge, enough to merge near-duplicate seam points.
   double slideMin = 0, slideMax = 0;
   // True when a boundary edge of the mesh joins this point to the next one.
   // Maximal connected sequences are "runs"; gaps between runs are nodata.
@@ -61,6 +62,8 @@ struct SeamPoint {
 // Smallest fraction of its area (seen from above) a triangle keeps when one
 // of its seam vertices slides within [slideMin, slideMax].
 inline constexpr double kSlideMinAreaRatio = 0.1;
+// Metres: the largest slide of a point next to another boundary.
+inline constexpr double kNearBoundaryNudge = 1e-3;
 
 // The boundary vertices of `mesh` lying exactly on `line`, sorted by their
 // coordinate along it (ties by vertex index). Only vertices on boundary
