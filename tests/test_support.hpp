@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -30,3 +31,58 @@ inline std::filesystem::path tempDir(const std::string& name) {
 #define LANDMESH_REQUIRE_SHARED(var, relative)                                              \
   const std::string var = ::landmesh::test::sharedData(relative);                          \
   if (var.empty()) GTEST_SKIP() << "../shared/data/" << relative << " is absent (a user's clone has none)"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <vector>
+
+namespace landmesh::test {
+
+struct CommandResult {
+  int exitCode = -1;
+  std::string out, err;
+};
+
+inline std::string readText(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Runs the landmesh binary with `args` (already shell-quoted where needed).
+inline CommandResult runLandmesh(const std::string& args) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const auto outPath = dir / ("lm_out_" + tag), errPath = dir / ("lm_err_" + tag);
+  const std::string cmd = std::string(LANDMESH_BINARY) + " " + args + " >" + outPath.string() + " 2>" + errPath.string();
+  const int raw = std::system(cmd.c_str());
+  CommandResult r;
+  r.exitCode = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = readText(outPath);
+  r.err = readText(errPath);
+  std::filesystem::remove(outPath);
+  std::filesystem::remove(errPath);
+  return r;
+}
+
+// Every regular file under `dir` (relative path -> bytes), skipping names in `skip`.
+inline std::vector<std::pair<std::string, std::string>> folderFiles(const std::filesystem::path& dir,
+                                                                      const std::vector<std::string>& skip) {
+  std::vector<std::pair<std::string, std::string>> files;
+  for (auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = std::filesystem::relative(e.path(), dir).string();
+    bool skipped = false;
+    for (const auto& s : skip) skipped |= rel.rfind(s, 0) == 0;
+    if (!skipped) files.emplace_back(rel, readText(e.path()));
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace landmesh::test

@@ -106,6 +106,12 @@ int main(int argc, char** argv) {
   checkCmd->add_option("--dsm", eval.dsmPath, "The run's DSM")->required();
   checkCmd->add_option("--ortho", eval.orthoPath, "The run's orthophoto (measures texture error)");
 
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (!first.empty() && first[0] != '-' && first != "run" && first != "plan" && first != "synth" && first != "check") {
+    std::fprintf(stderr, "landmesh: unknown command '%s' (expected run, plan, synth or check; see landmesh --help)\n",
+                 argv[1]);
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -26,7 +26,7 @@
 #include "output_folder.hpp"
 #include "progress.hpp"
 #include "run_report.hpp"
-#include "tile_stages.hpp"
+#include "landmesh/pipeline/tile_stages.hpp"
 
 namespace landmesh {
 namespace flow = oneapi::tbb::flow;

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "tile_stages.hpp"
+#include "landmesh/pipeline/tile_stages.hpp"
 
 namespace landmesh {
 

@@ -1,4 +1,4 @@
-#include "tile_stages.hpp"
+#include "landmesh/pipeline/tile_stages.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -103,6 +103,16 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
   return parked;
 }
 
+Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh) {
+  Status st = unpackMesh(job.tile->packedMesh, mesh);
+  std::vector<uint8_t>().swap(job.tile->packedMesh);
+  if (!st.isOk()) return st;
+  for (int s = 0; s < 4; ++s) {
+    if (job.stitched[s]) applySeam(*mesh, ctx.seamLine(job.tile->result.key, static_cast<Side>(s)), job.merged[s]);
+  }
+  return Status::ok();
+}
+
 ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   auto result = std::make_shared<TileResult>(job.tile->result);
   TileResult& r = *result;
@@ -111,14 +121,10 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   TileMesh mesh;
   {
     StageTimer timer(r.seconds.stitch);
-    Status st = unpackMesh(job.tile->packedMesh, &mesh);
-    std::vector<uint8_t>().swap(job.tile->packedMesh);
+    Status st = stitchStage(ctx, job, &mesh);
     if (!st.isOk()) {
       fail(r, st);
       return result;
-    }
-    for (int s = 0; s < 4; ++s) {
-      if (job.stitched[s]) applySeam(mesh, ctx.seamLine(k, static_cast<Side>(s)), job.merged[s]);
     }
     r.trianglesOut = static_cast<int64_t>(mesh.triangles.size());
     r.zmin = mesh.positions.empty() ? 0.0 : mesh.positions[0].z;

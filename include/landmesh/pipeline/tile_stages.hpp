@@ -1,5 +1,5 @@
 // The per-tile work of each stage of the flow graph, as plain functions (no
-// TBB here: src/pipeline/flow_graph_run.cpp wires them). Each takes the
+// TBB here: src/pipeline/run_landmesh.cpp wires them). Each takes the
 // tile's message, does its step, and records its status and time; a stage
 // given a failed tile passes it on untouched.
 #pragma once
@@ -40,7 +40,10 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile);
 // Step 4: cut at the core, measure the error, pin seam ends, extract the
 // seam sides and pack the mesh. The dense data is released.
 ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile);
-// Steps 5 (apply the merged seams) and 6 (texture), then the writers.
+// Step 5's second half: unpacks the tile's mesh and applies its merged
+// seams in the order west, east, north, south. Releases the packed bytes.
+Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh);
+// Step 5 (stitchStage), step 6 (texture), then the writers.
 ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job);
 
 }  // namespace landmesh

@@ -1,0 +1,222 @@
+// End-to-end runs of the landmesh binary on the shipped real data
+// (../shared/data, skipped when absent) and on synthetic inputs, checked
+// with the project's own evaluator (src/eval).
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+#include <ogr_spatialref.h>
+
+#include <nlohmann/json.hpp>
+
+#include "landmesh/eval/run_evaluator.hpp"
+#include "test_support.hpp"
+
+namespace landmesh {
+namespace {
+
+const char* kBresseDsm = "ign-bresse-village/dsm_050cm_holes.tif";
+const char* kBresseOrtho = "ign-bresse-village/ortho_rgb_050cm_filled.tif";
+
+EvalReport evaluate(const std::filesystem::path& out, const std::string& dsm, const std::string& ortho) {
+  EvalOptions o;
+  o.outDir = out.string();
+  o.dsmPath = dsm;
+  o.orthoPath = ortho;
+  EvalReport r;
+  Status s = evaluateRun(o, &r);
+  EXPECT_TRUE(s.isOk()) << s.message();
+  return r;
+}
+
+void expectWatertightHeightField(const EvalReport& r) {
+  EXPECT_EQ(r.cracks, 0);
+  EXPECT_EQ(r.tJunctions, 0);
+  EXPECT_EQ(r.nonManifoldEdges, 0);
+  EXPECT_EQ(r.misorientedEdges, 0);
+  EXPECT_EQ(r.flipped, 0);
+  EXPECT_EQ(r.degenerate, 0);
+  EXPECT_EQ(r.nodataTouching, 0);
+  EXPECT_EQ(r.missingTiles, 0);
+  // Every valid pixel with valid neighbours is covered exactly once.
+  EXPECT_GT(r.interiorPixels, 0);
+  EXPECT_EQ(r.coveredOnce, r.interiorPixels);
+  EXPECT_EQ(r.uncovered, 0);
+  EXPECT_EQ(r.coveredTwice, 0);
+  EXPECT_EQ(r.overlapOther, 0);
+}
+
+TEST(RunEndToEnd, BresseGridMeshIsWatertightTexturedAndExact) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  auto out = test::tempDir("bresse_grid");
+  auto r = test::runLandmesh("run --quiet --no-simplify --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " +
+                             ortho + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EvalReport e = evaluate(out, dsm, ortho);
+  expectWatertightHeightField(e);
+  EXPECT_EQ(e.tiles, 8);
+  EXPECT_LT(e.maxError, 1e-4);  // the grid itself, up to the writer's 0.1 mm
+  EXPECT_LT(e.textureMeanAbs, 8.0);
+  EXPECT_LT(e.textureWorstTileMeanAbs, 10.0);
+}
+
+TEST(RunEndToEnd, BresseSimplifiedIsWatertightAndWithinError) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  auto out = test::tempDir("bresse_simplified");
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho +
+                             " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EvalReport e = evaluate(out, dsm, ortho);
+  expectWatertightHeightField(e);
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 4);
+  EXPECT_LT(e.textureMeanAbs, 8.0);
+}
+
+TEST(RunEndToEnd, ReportHasTheContractFields) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  auto out = test::tempDir("bresse_report");
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  for (const char* key : {"version", "inputs", "options", "plan", "origin", "tiles", "triangles_in", "triangles_out",
+                          "seconds", "peak_rss_mb", "max_error", "rmse"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  for (const char* key : {"Cs", "Ws", "Hs", "Nw", "Nh", "C0", "C1", "C2", "C3"}) EXPECT_TRUE(report["plan"].contains(key)) << key;
+  GDALAllRegister();
+  GDALDataset* ds = GDALDataset::Open(dsm.c_str(), GDAL_OF_RASTER);
+  ASSERT_NE(ds, nullptr);
+  double gt[6];
+  ds->GetGeoTransform(gt);
+  EXPECT_DOUBLE_EQ(report["origin"][0].get<double>(), gt[0]);
+  EXPECT_DOUBLE_EQ(report["origin"][1].get<double>(), gt[3] + gt[5] * ds->GetRasterYSize());
+  EXPECT_EQ(report["origin"][2].get<double>(), 0.0);
+  GDALClose(ds);
+  EXPECT_EQ(report["plan"]["Nw"], 4);
+  EXPECT_EQ(report["plan"]["Nh"], 2);
+  EXPECT_EQ(report["tiles"]["count"], 8);
+  EXPECT_TRUE(report["tiles"]["failed"].empty());
+  // Untextured: no JPEG, and the OBJ has no texture coordinates.
+  EXPECT_FALSE(std::filesystem::exists(out / "tiles" / "0_0.jpg"));
+  EXPECT_EQ(test::readText(out / "tiles" / "0_0.obj").find("\nvt "), std::string::npos);
+}
+
+TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCount) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  auto one = test::tempDir("threads1"), two = test::tempDir("threads2");
+  const std::string common = "run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho;
+  ASSERT_EQ(test::runLandmesh(common + " --threads 1 --out " + one.string()).exitCode, 0);
+  ASSERT_EQ(test::runLandmesh(common + " --threads 2 --dense-tiles 1 --out " + two.string()).exitCode, 0);
+  auto a = test::folderFiles(one, {"report.json", ".landmesh"});
+  auto b = test::folderFiles(two, {"report.json", ".landmesh"});
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 8u * 4u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].first, b[i].first);
+    EXPECT_TRUE(a[i].second == b[i].second) << a[i].first << " differs";
+  }
+}
+
+// Writes a small GeoTIFF with `bands` bands in EPSG `epsg` at (x0, y0).
+std::string writeRaster(const std::filesystem::path& path, int bands, int epsg, double x0, double y0) {
+  GDALAllRegister();
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  GDALDataset* ds = drv->Create(path.c_str(), 32, 32, bands, bands == 1 ? GDT_Float32 : GDT_Byte, nullptr);
+  double gt[6] = {x0, 0.5, 0, y0, 0, -0.5};
+  ds->SetGeoTransform(gt);
+  OGRSpatialReference srs;
+  srs.importFromEPSG(epsg);
+  ds->SetSpatialRef(&srs);
+  for (int b = 1; b <= bands; ++b) ds->GetRasterBand(b)->Fill(10.0 * b);
+  GDALClose(ds);
+  return path.string();
+}
+
+int lineCount(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
+  auto dir = test::tempDir("bad_inputs");
+  const std::string dsm = writeRaster(dir / "dsm.tif", 1, 2154, 870000, 6617000);
+  const std::string ortho = writeRaster(dir / "ortho.tif", 3, 2154, 870000, 6617000);
+  const std::string otherCrs = writeRaster(dir / "utm.tif", 3, 32631, 870000, 6617000);
+  const std::string far = writeRaster(dir / "far.tif", 3, 2154, 100000, 6000000);
+  const std::string gray = writeRaster(dir / "gray.tif", 1, 2154, 870000, 6617000);
+  const std::string twoBands = writeRaster(dir / "two.tif", 2, 2154, 870000, 6617000);
+  { std::ofstream(dir / "text.tif") << "this is not a raster\n"; }
+  const std::string out = " --out " + (dir / "out").string();
+  struct Case {
+    std::string args, mustName;
+  } cases[] = {
+      {"run --dsm " + (dir / "missing.tif").string() + out, "missing.tif"},
+      {"run --dsm " + (dir / "text.tif").string() + out, "text.tif"},
+      {"run --dsm " + dsm + " --tile-size 0" + out, "--tile-size"},
+      {"run --dsm " + dsm + " --tile-size 16 --overlap 9" + out, "--overlap"},
+      {"run --dsm " + dsm + " --ortho " + otherCrs + out, "CRS"},
+      {"run --dsm " + dsm + " --ortho " + far + out, "does not overlap"},
+      {"run --dsm " + dsm + " --ortho " + gray + out, "gray.tif"},
+      {"run --dsm " + twoBands + out, "two.tif"},
+      {"run --dsm " + dsm + " --sampling 0" + out, "--sampling"},
+      {"run --dsm " + dsm + " --formats vrml,png" + out, "--formats"},
+      {"run --dsm " + dsm + " --max-error -1" + out, "--max-error"},
+      {"run --dsm " + dsm + " --ratio 2" + out, "--ratio"},
+      {"run --dsm " + dsm + " --jpeg-quality 0" + out, "--jpeg-quality"},
+      {"run --dsm " + dsm + " --max-error 1 --ratio 0.1" + out, "--ratio"},
+      {"run --dsm " + dsm, "--out"},
+      {"run --dsm " + dsm + " --bogus 3" + out, "--bogus"},
+      {"plan --dsm " + (dir / "missing.tif").string(), "missing.tif"},
+      {"frobnicate", "frobnicate"},
+  };
+  for (const Case& c : cases) {
+    auto r = test::runLandmesh(c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.mustName), std::string::npos) << c.args << "\n" << r.err;
+  }
+  // Nothing was written for any of them.
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "report.json"));
+}
+
+TEST(RunEndToEnd, RefusesAFolderWithSomeoneElsesFiles) {
+  auto dir = test::tempDir("foreign_out");
+  const std::string dsm = writeRaster(dir / "dsm.tif", 1, 2154, 870000, 6617000);
+  std::filesystem::create_directories(dir / "out");
+  { std::ofstream(dir / "out" / "thesis.txt") << "precious\n"; }
+  auto r = test::runLandmesh("run --quiet --dsm " + dsm + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--force"), std::string::npos);
+  EXPECT_EQ(test::readText(dir / "out" / "thesis.txt"), "precious\n");
+  // A previous landmesh run is fine to write over.
+  auto first = test::runLandmesh("run --quiet --dsm " + dsm + " --out " + (dir / "run").string());
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  EXPECT_EQ(test::runLandmesh("run --quiet --dsm " + dsm + " --out " + (dir / "run").string()).exitCode, 0);
+}
+
+TEST(RunEndToEnd, PlanPrintsEquationOne) {
+  auto dir = test::tempDir("plan");
+  const std::string dsm = writeRaster(dir / "dsm.tif", 1, 2154, 870000, 6617000);
+  auto r = test::runLandmesh("plan --dsm " + dsm + " --tile-size 10 --overlap 2 --sampling 3");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto plan = nlohmann::json::parse(r.out);
+  EXPECT_EQ(plan["Cs"], 4);
+  EXPECT_EQ(plan["Ws"], 11);
+  EXPECT_EQ(plan["Nw"], 3);
+  EXPECT_EQ(plan["C0"], 8);
+  EXPECT_EQ(plan["C2"], 11 - 8 + 2);
+}
+
+TEST(RunEndToEnd, VersionAndHelp) {
+  auto v = test::runLandmesh("--version");
+  EXPECT_EQ(v.exitCode, 0);
+  EXPECT_NE((v.out + v.err).find("landmesh " LANDMESH_VERSION), std::string::npos);
+  auto h = test::runLandmesh("run --help");
+  EXPECT_EQ(h.exitCode, 0);
+  for (const char* opt : {"--dsm", "--ortho", "--out", "--tile-size", "--overlap", "--sampling", "--max-error", "--ratio",
+                          "--formats", "--threads", "--jpeg-quality", "--quiet"}) {
+    EXPECT_NE(h.out.find(opt), std::string::npos) << opt;
+  }
+}
+
+}  // namespace
+}  // namespace landmesh
