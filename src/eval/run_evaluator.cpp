@@ -457,8 +457,11 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
           vs[static_cast<size_t>(k)] = tile.mesh.uvs[static_cast<size_t>(face.vt[k])][1];
         }
       const double tol = 1e-6;  // metres: nodata contact on the closed triangle, above the writer's rounding
-      const double xmin = std::min({A.x, B.x, C.x}) - tol, xmax = std::max({A.x, B.x, C.x}) + tol;
-      const double ymin = std::min({A.y, B.y, C.y}) - tol, ymax = std::max({A.y, B.y, C.y}) + tol;
+      // The pixel range must include centres whose shifted test point S falls
+      // inside, not only those whose centre P does.
+      const double padX = tol + 2 * shiftX, padY = tol + 2 * shiftY;
+      const double xmin = std::min({A.x, B.x, C.x}) - padX, xmax = std::max({A.x, B.x, C.x}) + padX;
+      const double ymin = std::min({A.y, B.y, C.y}) - padY, ymax = std::max({A.y, B.y, C.y}) + padY;
       const int64_t i0 = std::lower_bound(dsm.xs.begin(), dsm.xs.end(), xmin) - dsm.xs.begin();
       const int64_t i1 = std::upper_bound(dsm.xs.begin(), dsm.xs.end(), xmax) - dsm.xs.begin();
       const int64_t j0 = std::lower_bound(dsm.ys.begin(), dsm.ys.end(), ymax, std::greater<double>()) - dsm.ys.begin();
