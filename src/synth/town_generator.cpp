@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -244,7 +245,11 @@ Status writeFiles(const TownOptions& o, OutputFile* dsm, OutputFile* ortho) {
   srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   LANDMESH_RETURN_IF_ERROR(createGeoTiff(o, srs, false, dsm));
   if (ortho) LANDMESH_RETURN_IF_ERROR(createGeoTiff(o, srs, true, ortho));
-  LANDMESH_RETURN_IF_ERROR(streamStrips(o, dsm, ortho));
+  try {
+    LANDMESH_RETURN_IF_ERROR(streamStrips(o, dsm, ortho));
+  } catch (const std::exception& e) {  // strip buffers: std::bad_alloc
+    return Status::runtime("cannot write " + dsm->path + (ortho ? " and " + ortho->path : "") + ": " + e.what());
+  }
   LANDMESH_RETURN_IF_ERROR(closeFile(dsm));
   if (ortho) LANDMESH_RETURN_IF_ERROR(closeFile(ortho));
   LANDMESH_RETURN_IF_ERROR(renameFinished(*dsm));

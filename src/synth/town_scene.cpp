@@ -18,8 +18,8 @@
 //   just below it is one of three candidates.
 // - Residential blocks: one or two rows of equal lots along the longer side,
 //   each row facing its street; lot widths 13-24 m per block, so a point's lot
-//   is one division. 90 % of lots hold a house: footprint 8-25 m by 8-16 m, set
-//   back 2.5-6 m from the street, 1-3 storeys (eaves 3.2-9.6 m), roof gable
+//   is one division. 90 % of lots hold a house: footprint 8-25 m along the
+//   street (the lot less 1.2-3.5 m each side) by 8-16 m, set back 2.5-6 m, 1-3 storeys (eaves 3.2-9.6 m), roof gable
 //   (42 %), hip (30 %) or flat with a low parapet (28 %); gable and hip ridges
 //   run along the longer side, pitch 25-45 degrees, at most 20 m above the
 //   house's base. Each house stands level on the terrain at its centre.
@@ -32,11 +32,16 @@
 // - Per pixel: triangular sensor noise (2.5 cm standard deviation) everywhere,
 //   +-0.25 m roughness on crowns; nodata holes are discs of 1-6 pixels radius,
 //   one chance per hole cell (8-64 pixels, from holeFraction), in pixels.
+//
+// Speed: every value above is recomputed from hashes for each pixel, but the
+// per-object results (street lines, block, house, tree, terrain nodes, noise
+// lattice cells) go through TownScene::Memo, a cache of the last object of
+// each kind, which neighbouring pixels share. A cache hit returns exactly what
+// the computation would, so windows and threads still agree bit for bit.
 #include "town_scene.hpp"
 
 #include <algorithm>
 #include <cmath>
-
 
 namespace landmesh::synth {
 namespace {
