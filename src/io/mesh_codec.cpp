@@ -50,4 +50,66 @@ Status unpackMesh(const std::vector<uint8_t>& bytes, TileMesh* mesh) {
   return Status::ok();
 }
 
+namespace {
+constexpr uint32_t kGridMagic = 0x4D4C4731;  // "1GLM"
+struct GridHeader {
+  uint32_t magic;
+  int32_t width;
+  int32_t height;
+  uint32_t reserved;
+};
+}  // namespace
+
+Status packGrid(const HeightGrid& g, std::vector<uint8_t>* out, int level) {
+  const std::size_t n = g.z.size();
+  const GridHeader h{kGridMagic, g.width, g.height, 0};
+  std::vector<uint8_t> raw(sizeof h + (g.xs.size() + g.ys.size()) * sizeof(double) + n * sizeof(float));
+  uint8_t* p = raw.data();
+  std::memcpy(p, &h, sizeof h);
+  p += sizeof h;
+  std::memcpy(p, g.xs.data(), g.xs.size() * sizeof(double));
+  p += g.xs.size() * sizeof(double);
+  std::memcpy(p, g.ys.data(), g.ys.size() * sizeof(double));
+  p += g.ys.size() * sizeof(double);
+  const auto* bytes = reinterpret_cast<const uint8_t*>(g.z.data());
+  for (int b = 0; b < 4; ++b)
+    for (std::size_t k = 0; k < n; ++k) *p++ = bytes[k * 4 + b];
+  out->resize(ZSTD_compressBound(raw.size()));
+  const std::size_t m = ZSTD_compress(out->data(), out->size(), raw.data(), raw.size(), level);
+  if (ZSTD_isError(m)) return Status::runtime(std::string("zstd compression failed: ") + ZSTD_getErrorName(m));
+  out->resize(m);
+  out->shrink_to_fit();
+  return Status::ok();
+}
+
+Status unpackGrid(const std::vector<uint8_t>& bytes, HeightGrid* g) {
+  const unsigned long long size = ZSTD_getFrameContentSize(bytes.data(), bytes.size());
+  if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size < sizeof(GridHeader))
+    return Status::runtime("not a packed landmesh grid");
+  std::vector<uint8_t> raw(size);
+  const std::size_t m = ZSTD_decompress(raw.data(), raw.size(), bytes.data(), bytes.size());
+  if (ZSTD_isError(m)) return Status::runtime(std::string("zstd decompression failed: ") + ZSTD_getErrorName(m));
+  GridHeader h;
+  std::memcpy(&h, raw.data(), sizeof h);
+  const std::size_t n = static_cast<std::size_t>(h.width) * static_cast<std::size_t>(h.height);
+  if (h.magic != kGridMagic || h.width < 0 || h.height < 0 ||
+      sizeof h + (static_cast<std::size_t>(h.width) + h.height) * sizeof(double) + n * sizeof(float) != m)
+    return Status::runtime("packed grid is corrupt");
+  const uint8_t* p = raw.data() + sizeof h;
+  g->width = h.width;
+  g->height = h.height;
+  g->xs.resize(static_cast<std::size_t>(h.width));
+  g->ys.resize(static_cast<std::size_t>(h.height));
+  g->z.resize(n);
+  g->colors.clear();
+  std::memcpy(g->xs.data(), p, g->xs.size() * sizeof(double));
+  p += g->xs.size() * sizeof(double);
+  std::memcpy(g->ys.data(), p, g->ys.size() * sizeof(double));
+  p += g->ys.size() * sizeof(double);
+  auto* zb = reinterpret_cast<uint8_t*>(g->z.data());
+  for (int b = 0; b < 4; ++b)
+    for (std::size_t k = 0; k < n; ++k) zb[k * 4 + b] = *p++;
+  return Status::ok();
+}
+
 }  // namespace landmesh

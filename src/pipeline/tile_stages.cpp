@@ -8,6 +8,7 @@
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/io/mesh_codec.hpp"
 #include "landmesh/io/tile_formats.hpp"
+#include "landmesh/stitch/refine_vertical_error.hpp"
 #include "landmesh/texture/texture_tile.hpp"
 
 namespace landmesh {
@@ -88,13 +89,13 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
     const CutSides sides = ctx.cutSides(k);
     TileMesh cut = cutToCore(tile.mesh, core, sides);
     pinSeamEnds(cut, tile.grid, core, sides);
-    r.error = measureVerticalError(cut, tile.grid, core);
     r.trianglesOut = static_cast<int64_t>(cut.triangles.size());
     const bool has[4] = {sides.west, sides.east, sides.north, sides.south};
     for (int s = 0; s < 4; ++s) {
       if (has[s]) parked->sides[s] = extractSeamSide(cut, ctx.seamLine(k, static_cast<Side>(s)));
     }
     Status st = packMesh(cut, &parked->packedMesh);
+    if (st.isOk()) st = packGrid(tile.grid, &parked->packedGrid);
     if (!st.isOk()) fail(r, st);
   }
   // Release the dense data now: the token goes back right after this.
@@ -103,13 +104,24 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
   return parked;
 }
 
-Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh) {
+Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error) {
+  const TileKey k = job.tile->result.key;
+  HeightGrid grid;
   Status st = unpackMesh(job.tile->packedMesh, mesh);
+  if (st.isOk()) st = unpackGrid(job.tile->packedGrid, &grid);
   std::vector<uint8_t>().swap(job.tile->packedMesh);
+  std::vector<uint8_t>().swap(job.tile->packedGrid);
   if (!st.isOk()) return st;
   for (int s = 0; s < 4; ++s) {
-    if (job.stitched[s]) applySeam(*mesh, ctx.seamLine(job.tile->result.key, static_cast<Side>(s)), job.merged[s]);
+    if (job.stitched[s]) applySeam(*mesh, ctx.seamLine(k, static_cast<Side>(s)), job.merged[s]);
   }
+  const Rect core = ctx.coreGround(k);
+  // Stitching and pinned seam ends tilt triangles at the seams: restore the
+  // bound (inserting interior points only, so the seams stay shared).
+  if (ctx.config.simplify && ctx.config.simplifyOptions.ratio <= 0) {
+    refineToMaxError(*mesh, grid, core, ctx.config.simplifyOptions.maxError);
+  }
+  if (error) *error = measureVerticalError(*mesh, grid, core);
   return Status::ok();
 }
 
@@ -121,7 +133,7 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   TileMesh mesh;
   {
     StageTimer timer(r.seconds.stitch);
-    Status st = stitchStage(ctx, job, &mesh);
+    Status st = stitchStage(ctx, job, &mesh, &r.error);
     if (!st.isOk()) {
       fail(r, st);
       return result;

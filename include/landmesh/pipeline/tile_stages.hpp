@@ -41,8 +41,11 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile);
 // seam sides and pack the mesh. The dense data is released.
 ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile);
 // Step 5's second half: unpacks the tile's mesh and applies its merged
-// seams in the order west, east, north, south. Releases the packed bytes.
-Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh);
+// seams in the order west, east, north, south, then restores the vertical
+// error bound (refineToMaxError) in --max-error mode. Measures the final
+// mesh's error against the core's pixels into `error` (if non-null).
+// Releases the packed bytes.
+Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error = nullptr);
 // Step 5 (stitchStage), step 6 (texture), then the writers.
 ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job);
 

@@ -51,6 +51,7 @@ struct DenseTile {
 struct ParkedTile {
   TileResult result;
   std::vector<uint8_t> packedMesh;
+  std::vector<uint8_t> packedGrid;  // the window's heights, to restore the error bound after stitching
   std::array<std::vector<SeamPoint>, 4> sides;  // by Side; empty when no neighbour
 };
 

@@ -1,0 +1,163 @@
+#include "landmesh/stitch/refine_vertical_error.hpp"
+
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+
+#include "landmesh/simplify/triangle_raster.hpp"
+
+namespace landmesh {
+namespace {
+
+constexpr double kSnap = 1e-6;  // metres: below the writers' precision
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
+
+class Refiner {
+ public:
+  Refiner(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError)
+      : mesh_(mesh), grid_(grid), frame_(GridFrame::of(grid)), region_(region), maxError_(maxError) {
+    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
+      indexTriangle(t);
+      queue_.push_back(t);
+    }
+  }
+
+  RefineStats run() {
+    while (!queue_.empty()) {
+      const uint32_t t = queue_.front();
+      queue_.pop_front();
+      refineTriangle(t);
+    }
+    return stats_;
+  }
+
+ private:
+  void indexTriangle(uint32_t t) {
+    const Tri& tri = mesh_.triangles[t];
+    for (int e = 0; e < 3; ++e) owner_[edgeKey(tri.v[e], tri.v[(e + 1) % 3])] = t;
+  }
+  void unindexTriangle(uint32_t t) {
+    const Tri& tri = mesh_.triangles[t];
+    for (int e = 0; e < 3; ++e) owner_.erase(edgeKey(tri.v[e], tri.v[(e + 1) % 3]));
+  }
+  // Replaces triangle t by (a, b, c) and queues it.
+  void setTriangle(uint32_t t, uint32_t a, uint32_t b, uint32_t c) {
+    mesh_.triangles[t] = {{a, b, c}};
+    indexTriangle(t);
+    queue_.push_back(t);
+  }
+  uint32_t newTriangle(uint32_t a, uint32_t b, uint32_t c) {
+    mesh_.triangles.push_back({{a, b, c}});
+    const auto t = static_cast<uint32_t>(mesh_.triangles.size() - 1);
+    indexTriangle(t);
+    queue_.push_back(t);
+    return t;
+  }
+  uint32_t addVertex(const Vec3& p) {
+    mesh_.positions.push_back(p);
+    if (mesh_.hasColors()) mesh_.colors.push_back(mesh_.colors.front());
+    ++stats_.inserted;
+    return static_cast<uint32_t>(mesh_.positions.size() - 1);
+  }
+
+  // The worst violating pixel centre of triangle t, if any.
+  bool worstViolation(uint32_t t, int* col, int* row) const {
+    const Tri& tri = mesh_.triangles[t];
+    const Vec3 &a = mesh_.positions[tri.v[0]], &b = mesh_.positions[tri.v[1]], &c = mesh_.positions[tri.v[2]];
+    if (!(orient2d(a, b, c) > 0)) return false;
+    const TrianglePlane plane = planeOf(a, b, c);
+    double worst = maxError_;
+    bool found = false;
+    forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int i, int j) {
+      const float z = grid_.z[grid_.index(i, j)];
+      const double x = grid_.xs[i], y = grid_.ys[j];
+      if (std::isnan(z) || x < region_.xmin || x > region_.xmax || y < region_.ymin || y > region_.ymax) return true;
+      const double d = std::fabs(plane.at(x, y) - z);
+      if (d > worst) worst = d, *col = i, *row = j, found = true;
+      return true;
+    });
+    return found;
+  }
+
+  void refineTriangle(uint32_t t) {
+    int col = 0, row = 0;
+    if (!worstViolation(t, &col, &row)) return;
+    const Tri tri = mesh_.triangles[t];
+    Vec3 p{grid_.xs[col], grid_.ys[row], static_cast<double>(grid_.z[grid_.index(col, row)])};
+    const Vec3* v[3] = {&mesh_.positions[tri.v[0]], &mesh_.positions[tri.v[1]], &mesh_.positions[tri.v[2]]};
+    for (const Vec3* q : v) {
+      if (std::hypot(q->x - p.x, q->y - p.y) < kSnap) {
+        ++stats_.unfixable;
+        return;
+      }
+    }
+    // Distance of p to each edge (e: v[e] -> v[e+1]).
+    int onEdge = -1;
+    for (int e = 0; e < 3; ++e) {
+      const Vec3 &a = *v[e], &b = *v[(e + 1) % 3];
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      if (orient2d(a, b, p) / len < kSnap) onEdge = e;
+    }
+    if (onEdge < 0) {
+      const uint32_t n = addVertex(p);
+      unindexTriangle(t);
+      setTriangle(t, tri.v[0], tri.v[1], n);
+      newTriangle(tri.v[1], tri.v[2], n);
+      newTriangle(tri.v[2], tri.v[0], n);
+      return;
+    }
+    splitEdge(t, onEdge, p);
+  }
+
+  // Splits edge e of triangle t (and of its neighbour across it) at p,
+  // which is projected onto the edge.
+  void splitEdge(uint32_t t, int e, Vec3 p) {
+    const Tri tri = mesh_.triangles[t];
+    const uint32_t a = tri.v[e], b = tri.v[(e + 1) % 3], c = tri.v[(e + 2) % 3];
+    const Vec3 &pa = mesh_.positions[a], &pb = mesh_.positions[b];
+    const double ex = pb.x - pa.x, ey = pb.y - pa.y;
+    const double s = ((p.x - pa.x) * ex + (p.y - pa.y) * ey) / (ex * ex + ey * ey);
+    if (!(s > 0 && s < 1)) {
+      ++stats_.unfixable;
+      return;
+    }
+    p.x = pa.x + s * ex;
+    p.y = pa.y + s * ey;
+    if (ex == 0) p.x = pa.x;  // keep axis-parallel edges exactly on their line
+    if (ey == 0) p.y = pa.y;
+    auto across = owner_.find(edgeKey(b, a));
+    const uint32_t n = addVertex(p);
+    unindexTriangle(t);
+    if (across != owner_.end()) {
+      const uint32_t u = across->second;
+      const Tri ut = mesh_.triangles[u];
+      uint32_t d = 0;
+      for (int k = 0; k < 3; ++k)
+        if (ut.v[k] != a && ut.v[k] != b) d = ut.v[k];
+      unindexTriangle(u);
+      setTriangle(u, b, n, d);
+      newTriangle(n, a, d);
+    }
+    setTriangle(t, a, n, c);
+    newTriangle(n, b, c);
+  }
+
+  TileMesh& mesh_;
+  const HeightGrid& grid_;
+  GridFrame frame_;
+  Rect region_;
+  double maxError_;
+  std::unordered_map<uint64_t, uint32_t> owner_;  // directed edge -> triangle
+  std::deque<uint32_t> queue_;
+  RefineStats stats_;
+};
+
+}  // namespace
+
+RefineStats refineToMaxError(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError) {
+  if (mesh.triangles.empty() || grid.width < 1 || grid.height < 1) return {};
+  return Refiner(mesh, grid, region, maxError).run();
+}
+
+}  // namespace landmesh

@@ -1,0 +1,72 @@
+#include "landmesh/stitch/refine_vertical_error.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "landmesh/simplify/simplify_tile.hpp"
+
+namespace landmesh {
+namespace {
+
+HeightGrid bumpyGrid(int w, int h, unsigned seed) {
+  HeightGrid g;
+  g.width = w;
+  g.height = h;
+  for (int i = 0; i < w; ++i) g.xs.push_back(0.5 + i);
+  for (int j = 0; j < h; ++j) g.ys.push_back(h - 0.5 - j);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> noise(-0.05f, 0.05f);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const bool roof = i > w / 3 && i < 2 * w / 3 && j > h / 4 && j < h / 2;
+      g.z.push_back((roof ? 6.0f : 0.0f) + 0.1f * i + noise(rng));
+    }
+  return g;
+}
+
+// Two triangles over the whole grid: far from the bumpy surface.
+TileMesh coarseMesh(const HeightGrid& g) {
+  TileMesh m;
+  const double x0 = g.xs.front(), x1 = g.xs.back(), y0 = g.ys.back(), y1 = g.ys.front();
+  m.positions = {{x0, y0, 0}, {x1, y0, 0.1 * (g.width - 1)}, {x1, y1, 0.1 * (g.width - 1)}, {x0, y1, 0}};
+  m.triangles = {{{0, 1, 2}}, {{0, 2, 3}}};
+  return m;
+}
+
+TEST(RefineToMaxError, RestoresTheBoundKeepingBorderVerticesAndOrientation) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    HeightGrid g = bumpyGrid(40, 30, seed);
+    TileMesh m = coarseMesh(g);
+    const std::vector<Vec3> before = m.positions;
+    const Rect region{0, 0, 40, 30};
+    EXPECT_GT(measureVerticalError(m, g, region).max, 1.0);
+    RefineStats stats = refineToMaxError(m, g, region, 0.2);
+    EXPECT_GT(stats.inserted, 0);
+    VerticalError after = measureVerticalError(m, g, region);
+    EXPECT_LE(after.max, 0.2 + 1e-9);
+    EXPECT_EQ(after.samples, 40 * 30);
+    for (std::size_t i = 0; i < before.size(); ++i) EXPECT_EQ(m.positions[i], before[i]);
+    double area = 0;
+    for (const Tri& t : m.triangles) {
+      const double a = orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]);
+      EXPECT_GT(a, 0.0);
+      area += a;
+    }
+    EXPECT_NEAR(area, 2.0 * 39 * 29, 1e-6);  // same footprint: nothing added outside
+  }
+}
+
+TEST(RefineToMaxError, LeavesAGoodMeshAlone) {
+  HeightGrid g = bumpyGrid(20, 20, 3);
+  for (float& z : g.z) z = 1.0f;
+  TileMesh m = coarseMesh(g);
+  for (Vec3& p : m.positions) p.z = 1.0;
+  const TileMesh copy = m;
+  RefineStats stats = refineToMaxError(m, g, Rect{0, 0, 20, 20}, 0.01);
+  EXPECT_EQ(stats.inserted, 0);
+  EXPECT_EQ(m, copy);
+}
+
+}  // namespace
+}  // namespace landmesh
