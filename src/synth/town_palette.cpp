@@ -26,14 +26,14 @@ double shading(double gx, double gy) {
   // Sun direction (-0.5, 0.5, sqrt(0.5)); surface normal (-gx, -gy, 1) / |.|.
   constexpr double kSunZ = 0.70710678118654752;
   const double lambert = (0.5 * gx - 0.5 * gy + kSunZ) / std::sqrt(gx * gx + gy * gy + 1.0);
-  return 0.3 + 0.7 * std::max(0.0, lambert) / kSunZ;
+  return 0.3 + (0.7 / kSunZ) * std::max(0.0, lambert);
 }
 
 // Uniform in [-1, 1] from 16 bits of the pixel hash.
-double grain(uint64_t pixelHash) { return static_cast<double>((pixelHash >> 48) & 0xFFFF) / 32767.5 - 1.0; }
+double grain(uint64_t pixelHash) { return static_cast<double>((pixelHash >> 48) & 0xFFFF) * (1.0 / 32767.5) - 1.0; }
 
 // A byte of the object's variant bits as a fraction in [0, 1].
-double fraction(uint32_t variant, int byte) { return static_cast<double>((variant >> (8 * byte)) & 0xFF) / 255.0; }
+double fraction(uint32_t variant, int byte) { return static_cast<double>((variant >> (8 * byte)) & 0xFF) * (1.0 / 255.0); }
 
 // The same as a factor in [1 - spread, 1 + spread].
 double variation(uint32_t variant, int byte, double spread) {
@@ -42,7 +42,8 @@ double variation(uint32_t variant, int byte, double spread) {
 
 Rgb scaled(Rgb c, double f) { return {c.r * f, c.g * f, c.b * f}; }
 
-uint8_t toByte(double v) { return static_cast<uint8_t>(std::clamp(v, 0.0, 255.0) + 0.5); }
+// Rounded and clamped to 0..255 (min/max compile to branch-free instructions).
+uint8_t toByte(double v) { return static_cast<uint8_t>(std::min(std::max(v, 0.0), 255.0) + 0.5); }
 
 }  // namespace
 

@@ -231,6 +231,7 @@ const TownScene::Block& TownScene::blockAt(const Span& su, const Span& sv, Memo&
     b.rowDepth = b.across / b.rows;
     b.lots = std::max<int64_t>(1, std::llround(b.length / d.between(kMinLotWidth, kMaxLotWidth)));
     b.lotWidth = b.length / static_cast<double>(b.lots);
+    b.perLotWidth = 1.0 / b.lotWidth;
   }
   return b;
 }
@@ -345,7 +346,7 @@ TownSample TownScene::residentialAt(const Block& b, double u, double v, double t
   const double c = b.alongU ? v - b.rect.v0 : u - b.rect.u0;
   const int row = c < b.rowDepth ? 0 : 1;
   const double d = row == 0 ? c : b.across - c;  // from the row's street side
-  const int64_t lot = std::clamp<int64_t>(floorToInt(a / b.lotWidth), 0, b.lots - 1);
+  const int64_t lot = std::clamp<int64_t>(floorToInt(a * b.perLotWidth), 0, b.lots - 1);
   const House& house = houseInLot(b, row, lot, memo);
   if (!house.present) return flatSurface(terrainZ, Material::kGrass);
   const double p = a - static_cast<double>(lot) * b.lotWidth - house.p0;  // footprint-local (metres)
@@ -414,6 +415,7 @@ bool TownScene::treeAt(double u, double v, double terrainZ, Memo& memo, TownSamp
     t.cj = cj;
     const double r01 = d.next();
     t.radius = kMinCrownRadius + (kMaxCrownRadius - kMinCrownRadius) * r01 * std::sqrt(r01);
+    t.perRadius2 = 1.0 / (t.radius * t.radius);
     // The crown stays inside its cell, so a point looks at one cell only.
     t.cu = static_cast<double>(ci) * kTreeCell + t.radius + (kTreeCell - 2.0 * t.radius) * d.next();
     t.cv = static_cast<double>(cj) * kTreeCell + t.radius + (kTreeCell - 2.0 * t.radius) * d.next();
@@ -424,7 +426,7 @@ bool TownScene::treeAt(double u, double v, double terrainZ, Memo& memo, TownSamp
     t.present = -1;
   }
   const double du = u - t.cu, dv = v - t.cv;
-  const double rr = (du * du + dv * dv) / (t.radius * t.radius);
+  const double rr = (du * du + dv * dv) * t.perRadius2;
   if (rr >= 1.0) return false;
   if (t.present < 0) {
     // Decided by the ground under the trunk (only now: it costs a lookup).
@@ -441,7 +443,7 @@ bool TownScene::treeAt(double u, double v, double terrainZ, Memo& memo, TownSamp
 
   const double s = std::sqrt(1.0 - rr);
   *out = flatSurface(terrainZ + t.height - t.halfCrown + t.halfCrown * s, Material::kTree, t.variant);
-  const double steep = t.halfCrown / (t.radius * t.radius * std::max(s, 0.2));
+  const double steep = t.halfCrown * t.perRadius2 / std::max(s, 0.2);
   setSlope(out, -steep * du, -steep * dv);
   return true;
 }

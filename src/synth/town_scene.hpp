@@ -62,7 +62,7 @@ class TownScene {
     BlockKind kind = BlockKind::kPark;
     // Residential: rows of equal lots along the longer side.
     bool alongU = true;
-    double length = 0, across = 0, rowDepth = 0, lotWidth = 0;
+    double length = 0, across = 0, rowDepth = 0, lotWidth = 0, perLotWidth = 0;  // perLotWidth = 1 / lotWidth
     int rows = 1;
     int64_t lots = 1;
     // Large building.
@@ -85,7 +85,7 @@ class TownScene {
   };
   struct Tree {
     int64_t ci = INT64_MIN, cj = INT64_MIN;  // tree cell
-    double radius = 0, cu = 0, cv = 0, chance = 0, height = 0, halfCrown = 0;
+    double radius = 0, perRadius2 = 0, cu = 0, cv = 0, chance = 0, height = 0, halfCrown = 0;  // perRadius2 = 1 / r^2
     int present = -1;  // -1: not yet decided (needs the ground under the trunk)
     uint32_t variant = 0;
   };
