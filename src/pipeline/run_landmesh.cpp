@@ -82,6 +82,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
   LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force));
+  configureBlockCache(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr);
 
   const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
   oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,

@@ -52,6 +52,12 @@ Status inspectRaster(const std::string& path, const std::string& option, RasterI
 // overlaps the DSM. kBadInput with one line naming the file otherwise.
 Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho);
 
+// Bounds GDAL's block cache (default: 5 % of RAM, which grows with the
+// raster) to what the row-major tile order needs: about three rows of
+// blocks of both rasters across the full width, clamped to [64, 512] MB.
+// Leaves it alone when the user set GDAL_CACHEMAX. Returns the bytes set.
+int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho);
+
 // The raster frame of a DSM for sampling rate s.
 RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling);
 
