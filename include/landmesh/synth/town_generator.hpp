@@ -38,7 +38,9 @@ constexpr float kTownNodata = -9999.0f;
 // (column x0 from the west edge, row y0 from the north edge) into `out`
 // (w * h floats, row-major). Nodata holes get kTownNodata. Windows may reach
 // outside [0, width) x [0, height): the scene goes on. Never fails; large
-// windows are rendered in parallel with oneTBB.
+// windows are rendered in parallel with oneTBB. With options that
+// writeTownGeoTiffs rejects (e.g. pixelSize <= 0) the values are unspecified
+// but memory-safe; holeFraction is clamped to [0, 0.5].
 void renderTownHeights(const TownOptions& options, int64_t x0, int64_t y0, int64_t w, int64_t h, float* out);
 
 // Renders the orthophoto of the same window into `rgb` (w * h * 3 bytes,
