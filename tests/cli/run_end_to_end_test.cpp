@@ -2,12 +2,14 @@
 // (../shared/data, skipped when absent) and on synthetic inputs, checked
 // with the project's own evaluator (src/eval).
 #include <gdal_priv.h>
+#include <gdal_utils.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
 #include <nlohmann/json.hpp>
 
 #include "landmesh/eval/run_evaluator.hpp"
+#include "landmesh/texture/texture_tile.hpp"
 #include "test_support.hpp"
 
 namespace landmesh {
@@ -117,6 +119,52 @@ TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCount) {
     EXPECT_EQ(a[i].first, b[i].first);
     EXPECT_TRUE(a[i].second == b[i].second) << a[i].first << " differs";
   }
+}
+
+// The orthophoto warped to another grid of the same CRS: finer pixels and an
+// extent that is larger on two sides and smaller on the others.
+std::string warpOrtho(const std::string& src, const std::filesystem::path& dst, double pixel) {
+  GDALAllRegister();
+  GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
+  double gt[6];
+  GDALGetGeoTransform(in, gt);
+  const double w = GDALGetRasterXSize(in) * gt[1], h = GDALGetRasterYSize(in) * -gt[5];
+  const double xmin = gt[0] - 7.3, xmax = gt[0] + w - 5.1, ymax = gt[3] + 4.2, ymin = gt[3] - h + 3.3;
+  std::vector<std::string> args = {"-te", std::to_string(xmin), std::to_string(ymin), std::to_string(xmax),
+                                   std::to_string(ymax), "-tr", std::to_string(pixel), std::to_string(pixel),
+                                   "-r", "bilinear", "-of", "GTiff"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  GDALWarpAppOptions* opts = GDALWarpAppOptionsNew(argv.data(), nullptr);
+  int bad = 0;
+  GDALDatasetH out = GDALWarp(dst.c_str(), nullptr, 1, &in, opts, &bad);
+  GDALWarpAppOptionsFree(opts);
+  EXPECT_NE(out, nullptr);
+  GDALClose(out);
+  GDALClose(in);
+  return dst.string();
+}
+
+TEST(RunEndToEnd, OrthoOnAnotherGridIsResampledToEachTile) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  auto dir = test::tempDir("ortho_grid");
+  const std::string fine = warpOrtho(ortho, dir / "fine.tif", 0.25);
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + fine + " --out " +
+                             (dir / "out").string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // The texture has the orthophoto's resolution: 64 px of 0.5 m at 0.25 m.
+  const std::string jpeg = test::readText(dir / "out" / "tiles" / "0_1.jpg");
+  std::vector<uint8_t> rgb;
+  int jw = 0, jh = 0;
+  ASSERT_TRUE(decodeJpeg(std::vector<uint8_t>(jpeg.begin(), jpeg.end()), &rgb, &jw, &jh).isOk());
+  EXPECT_EQ(jw, 128);
+  EXPECT_EQ(jh, 128);
+  EvalReport e = evaluate(dir / "out", dsm, fine);
+  expectWatertightHeightField(e);
+  EXPECT_GT(e.textureSamples, 20000);
+  EXPECT_LT(e.textureMeanAbs, 8.0);
 }
 
 // Writes a small GeoTIFF with `bands` bands in EPSG `epsg` at (x0, y0).
