@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "landmesh/simplify/quadric.hpp"
+#include "landmesh/simplify/rtin_predecimate.hpp"
 #include "landmesh/simplify/triangle_raster.hpp"
 
 namespace landmesh {
@@ -138,7 +139,8 @@ class Simplifier {
 
  private:
   // Setup.
-  void initQuadricsAndColors();
+  void initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner);
+  std::vector<uint32_t> ownersOf(const TileMesh& gridMesh, const std::vector<uint32_t>& kept) const;
   void classifyVertices();
   void segmentPlanarRegions();
   // Topology and geometry tests.
@@ -150,6 +152,8 @@ class Simplifier {
   bool forEachNewTriangle(const Plan& p, F&& f) const;
   bool fanStaysValid(const Plan& p) const;
   bool verticalErrorWithin(const Plan& p, double bound) const;
+  void buildBlockPlanes();
+  bool triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const;
   double cost(const Plan& p) const;
   // Collapse.
   void collapse(const Plan& p);
@@ -172,6 +176,15 @@ class Simplifier {
   double colorWeight2_ = 0;
   double minArea2_ = 0;  // smallest twice-area seen from above a triangle may have (m^2)
 
+  // Per kBlock x kBlock pixel block: least-squares plane z = z0 + gx (x - x0)
+  // + gy (y - y0) through its valid pixels and the largest residual (NaN-free
+  // blocks and blocks with holes alike; an all-nodata block has residual -1).
+  static constexpr int kBlock = 8;
+  struct BlockPlane { double x0, y0, z0, gx, gy, residual; };
+  std::vector<BlockPlane> blocks_;
+  int blocksX_ = 0, blocksY_ = 0;
+  mutable std::vector<uint8_t> clearScratch_;
+
   std::vector<Quadric> quadric_;
   std::vector<ColorMoments> color_;
   std::vector<uint8_t> kind_, planar_, queued_;
@@ -187,13 +200,17 @@ class Simplifier {
   std::vector<std::pair<double, uint32_t>> targets_;
 };
 
-void Simplifier::initQuadricsAndColors() {
+// Per-vertex quadrics and colour moments from the planes of `source`'s
+// triangles (GH97: a third of each triangle's area to each corner). With
+// `owner`, source vertex v's share goes to vertex owner[v] of mesh_ (the
+// pre-decimated mesh keeps the quadrics of the full-resolution surface).
+void Simplifier::initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner) {
   const std::size_t n = mesh_.positions.size();
   quadric_.assign(n, Quadric{});
   color_.assign(n, ColorMoments{});
-  for (const Tri& t : mesh_.triangles) {
-    const Vec3 a = local(mesh_.positions[t.v[0]]), b = local(mesh_.positions[t.v[1]]),
-               c = local(mesh_.positions[t.v[2]]);
+  for (const Tri& t : source.triangles) {
+    const Vec3 a = local(source.positions[t.v[0]]), b = local(source.positions[t.v[1]]),
+               c = local(source.positions[t.v[2]]);
     const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
     const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
     double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
@@ -202,10 +219,11 @@ void Simplifier::initQuadricsAndColors() {
     nx /= len; ny /= len; nz /= len;
     const double d = -(nx * a.x + ny * a.y + nz * a.z);
     const double w = len / 6.0;  // a third of the triangle's area
-    for (uint32_t v : t.v) {
+    for (uint32_t sv : t.v) {
+      const uint32_t v = owner ? (*owner)[sv] : sv;
       quadric_[v].addPlane(nx, ny, nz, d, w);
       if (useColor_) {
-        const Rgb& c = mesh_.colors[v];
+        const Rgb& c = source.colors[sv];
         ColorMoments& m = color_[v];
         m.w += w;
         m.s0 += w * c.r; m.s1 += w * c.g; m.s2 += w * c.b;
@@ -213,6 +231,32 @@ void Simplifier::initQuadricsAndColors() {
       }
     }
   }
+}
+
+// owner[v] for every grid vertex v: the nearest corner (seen from above) of
+// a coarse triangle covering it; kept[c] is the grid vertex of coarse vertex c.
+std::vector<uint32_t> Simplifier::ownersOf(const TileMesh& gridMesh, const std::vector<uint32_t>& kept) const {
+  std::vector<uint32_t> owner(gridMesh.positions.size(), kNone);
+  std::vector<uint32_t> vertexOf(grid_.z.size(), kNone);
+  uint32_t next = 0;
+  for (std::size_t k = 0; k < grid_.z.size(); ++k)
+    if (!std::isnan(grid_.z[k])) vertexOf[k] = next++;
+  for (uint32_t c = 0; c < kept.size(); ++c) owner[kept[c]] = c;
+  for (const Tri& t : mesh_.triangles) {
+    const Vec3& a = mesh_.positions[t.v[0]];
+    const Vec3& b = mesh_.positions[t.v[1]];
+    const Vec3& c = mesh_.positions[t.v[2]];
+    forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int col, int row) {
+      const uint32_t v = vertexOf[grid_.index(col, row)];
+      if (v == kNone || owner[v] != kNone) return true;
+      const double x = grid_.xs[col], y = grid_.ys[row];
+      auto d2 = [&](const Vec3& p) { return (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y); };
+      const double da = d2(a), db = d2(b), dc = d2(c);
+      owner[v] = da <= db && da <= dc ? t.v[0] : (db <= dc ? t.v[1] : t.v[2]);
+      return true;
+    });
+  }
+  return owner;
 }
 
 // Interior vertices (closed fan) are free; a boundary vertex may slide along
@@ -397,14 +441,107 @@ bool Simplifier::fanStaysValid(const Plan& p) const {
 bool Simplifier::verticalErrorWithin(const Plan& p, double bound) const {
   if (bound == kInf) return true;
   const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
-  const bool ok = forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
-    const TrianglePlane plane = planeOf(a, b, c);
-    return forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int col, int row) {
-      const float z = grid_.z[grid_.index(col, row)];
-      return std::isnan(z) || std::fabs(plane.at(grid_.xs[col], grid_.ys[row]) - z) <= limit;
-    });
+  return forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    return triangleWithin(a, b, c, limit);
   });
-  return ok;
+}
+
+void Simplifier::buildBlockPlanes() {
+  blocksX_ = (grid_.width + kBlock - 1) / kBlock;
+  blocksY_ = (grid_.height + kBlock - 1) / kBlock;
+  blocks_.assign(std::size_t(blocksX_) * blocksY_, BlockPlane{});
+  for (int by = 0; by < blocksY_; ++by)
+    for (int bx = 0; bx < blocksX_; ++bx) {
+      const int i0 = bx * kBlock, j0 = by * kBlock;
+      const int i1 = std::min(i0 + kBlock, grid_.width), j1 = std::min(j0 + kBlock, grid_.height);
+      BlockPlane& bp = blocks_[std::size_t(by) * blocksX_ + bx];
+      bp.x0 = grid_.xs[i0];
+      bp.y0 = grid_.ys[j0];
+      // Normal equations of the plane fit in (x - x0, y - y0).
+      double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
+      for (int j = j0; j < j1; ++j)
+        for (int i = i0; i < i1; ++i) {
+          const float z = grid_.at(i, j);
+          if (std::isnan(z)) continue;
+          const double x = grid_.xs[i] - bp.x0, y = grid_.ys[j] - bp.y0;
+          n += 1; sx += x; sy += y; sz += z; sxx += x * x; sxy += x * y; syy += y * y; sxz += x * z; syz += y * z;
+        }
+      if (n == 0) { bp.residual = -1; continue; }
+      bp.z0 = sz / n;
+      // Centred: solve [cxx cxy; cxy cyy] g = [cxz; cyz]; singular -> flat.
+      const double cxx = sxx - sx * sx / n, cxy = sxy - sx * sy / n, cyy = syy - sy * sy / n;
+      const double cxz = sxz - sx * sz / n, cyz = syz - sy * sz / n;
+      const double det = cxx * cyy - cxy * cxy;
+      if (det > 1e-12 * (cxx * cyy + 1e-30)) {
+        bp.gx = (cxz * cyy - cyz * cxy) / det;
+        bp.gy = (cyz * cxx - cxz * cxy) / det;
+      }
+      bp.z0 = (sz - bp.gx * sx - bp.gy * sy) / n;
+      double r = 0;
+      for (int j = j0; j < j1; ++j)
+        for (int i = i0; i < i1; ++i) {
+          const float z = grid_.at(i, j);
+          if (std::isnan(z)) continue;
+          r = std::max(r, std::fabs(bp.z0 + bp.gx * (grid_.xs[i] - bp.x0) + bp.gy * (grid_.ys[j] - bp.y0) - z));
+        }
+      bp.residual = r;
+    }
+}
+
+// Exact: is every valid pixel centre inside the closed triangle (the pixel
+// set of forEachPixelInTriangle) within `limit` of the triangle's plane?
+// A block whose four corner pixel centres are inside the triangle is cleared
+// without visiting its pixels when the bound |plane - block plane| at its
+// corners (a linear function: its maximum over the block is at a corner)
+// plus the block's residual is within the limit; every other pixel is
+// interpolated.
+bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const {
+  const TrianglePlane plane = planeOf(a, b, c);
+  auto pixelOk = [&](int col, int row) {
+    const float z = grid_.z[grid_.index(col, row)];
+    return std::isnan(z) || std::fabs(plane.at(grid_.xs[col], grid_.ys[row]) - z) <= limit;
+  };
+  const double xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
+  const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
+  // Blocks only pay off for triangles spanning several of them.
+  const int bi0 = std::max(0, int(std::floor((xmin - frame_.x0) / frame_.dx)) / kBlock);
+  const int bi1 = std::min(blocksX_ - 1, int(std::ceil((xmax - frame_.x0) / frame_.dx)) / kBlock);
+  const int bj0 = std::max(0, int(std::floor((frame_.y0 - ymax) / frame_.dy)) / kBlock);
+  const int bj1 = std::min(blocksY_ - 1, int(std::ceil((frame_.y0 - ymin) / frame_.dy)) / kBlock);
+  if (blocks_.empty() || bi1 - bi0 < 2 || bj1 - bj0 < 2)
+    return forEachPixelInTriangle(grid_, frame_, a, b, c, pixelOk);
+  const int nbx = bi1 - bi0 + 1;
+  clearScratch_.assign(std::size_t(nbx) * (bj1 - bj0 + 1), 0);
+  auto inside = [&](double x, double y) {
+    const Vec3 p{x, y, 0};
+    // Same closed test as the rasteriser, with its tolerance shrunk to 0
+    // (a corner exactly on an edge is inside both ways).
+    const double s0 = orient2d(a, b, p), s1 = orient2d(b, c, p), s2 = orient2d(c, a, p);
+    return s0 >= 0 && s1 >= 0 && s2 >= 0;
+  };
+  for (int bj = bj0; bj <= bj1; ++bj)
+    for (int bi = bi0; bi <= bi1; ++bi) {
+      const BlockPlane& bp = blocks_[std::size_t(bj) * blocksX_ + bi];
+      const int i0 = bi * kBlock, j0 = bj * kBlock;
+      const int i1 = std::min(i0 + kBlock, grid_.width) - 1, j1 = std::min(j0 + kBlock, grid_.height) - 1;
+      const double xs[2] = {grid_.xs[i0], grid_.xs[i1]}, ys[2] = {grid_.ys[j0], grid_.ys[j1]};
+      bool in = true;
+      double worst = 0;
+      for (int k = 0; k < 4 && in; ++k) {
+        const double x = xs[k & 1], y = ys[k >> 1];
+        in = inside(x, y);
+        worst = std::max(worst, std::fabs(plane.at(x, y) - (bp.z0 + bp.gx * (x - bp.x0) + bp.gy * (y - bp.y0))));
+      }
+      if (in && (bp.residual < 0 || worst + bp.residual + 1e-9 <= limit))
+        clearScratch_[std::size_t(bj - bj0) * nbx + (bi - bi0)] = 1;
+    }
+  return forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int col, int row) {
+    const int bi = col / kBlock, bj = row / kBlock;
+    if (bi >= bi0 && bi <= bi1 && bj >= bj0 && bj <= bj1 &&
+        clearScratch_[std::size_t(bj - bj0) * nbx + (bi - bi0)])
+      return true;
+    return pixelOk(col, row);
+  });
 }
 
 double Simplifier::cost(const Plan& p) const {
@@ -632,7 +769,6 @@ TileMesh Simplifier::compactResult() {
 }
 
 TileMesh Simplifier::run(SimplifyStats* stats) {
-  const std::size_t n = mesh_.positions.size();
   stats_.trianglesIn = static_cast<int64_t>(mesh_.triangles.size());
   if (mesh_.triangles.empty() || grid_.width < 2 || grid_.height < 2) {
     stats_.trianglesOut = stats_.trianglesIn;
@@ -643,15 +779,39 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   useColor_ = mesh_.hasColors() && opt_.colorWeight > 0 && opt_.method == SimplifyMethod::kImproved;
   colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
   minArea2_ = 1e-6 * frame_.dx * frame_.dy;
-  aliveTriangles_ = stats_.trianglesIn;
   targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * stats_.trianglesIn)) : 0;
+  TileMesh gridMesh;  // the input, when mesh_ is its pre-decimation
+  std::vector<uint32_t> owner;
+  if (opt_.method == SimplifyMethod::kImproved && opt_.predecimate &&
+      int64_t(grid_.width) * grid_.height >= opt_.predecimateMinPixels) {
+    PredecimateOptions po;
+    po.bound = opt_.ratio > 0 ? opt_.predecimateRatioError : opt_.predecimateFraction * opt_.maxError;
+    po.colorTolerance = useColor_ && opt_.ratio > 0 ? opt_.predecimateColorTolerance : 0.0;
+    TileMesh coarse;
+    std::vector<uint32_t> kept;
+    if (po.bound > 0 && predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept) &&
+        static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
+      gridMesh = std::move(mesh_);
+      mesh_ = std::move(coarse);
+      owner = ownersOf(gridMesh, kept);
+      stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
+    }
+  }
+  const std::size_t n = mesh_.positions.size();
+  aliveTriangles_ = static_cast<int64_t>(mesh_.triangles.size());
   triAlive_.assign(mesh_.triangles.size(), 1);
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);
-  initQuadricsAndColors();
+  if (owner.empty()) {
+    initQuadricsAndColors(mesh_, nullptr);
+  } else {
+    initQuadricsAndColors(gridMesh, &owner);
+    gridMesh = TileMesh{};
+  }
   classifyVertices();
   segmentPlanarRegions();
+  buildBlockPlanes();
 
   const bool ratioMode = opt_.ratio > 0;
   std::vector<double> bounds;

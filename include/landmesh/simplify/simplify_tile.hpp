@@ -45,6 +45,20 @@ struct SimplifyOptions {
   double planarTolerance = 0.15;  // metres
   int minPlanarRegion = 64;       // pixels
   SimplifyMethod method = SimplifyMethod::kImproved;
+  // Structured pre-decimation (kImproved only, rtin_predecimate.hpp): before
+  // the heap, the grid mesh is replaced by an exact-error RTIN whose vertical
+  // error is at most predecimateFraction * maxError (error mode) or
+  // predecimateRatioError metres (ratio mode; skipped when that would already
+  // go below the triangle target), and whose colours stay within
+  // predecimateColorTolerance of linear interpolation (ratio mode with
+  // colour only: in error mode colour never decides what stays). Windows of
+  // fewer than predecimateMinPixels pixels skip it (the heap alone is fast
+  // there, and the power-of-two remainder strips would be a large share).
+  bool predecimate = true;
+  int64_t predecimateMinPixels = 128 * 128;
+  double predecimateFraction = 0.5;
+  double predecimateRatioError = 0.05;      // metres
+  double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
 };
 
 struct SimplifyStats {
@@ -55,6 +69,7 @@ struct SimplifyStats {
   int64_t heapCollapses = 0;      // collapses made by the exact heap
   int64_t bucketPasses = 0;       // bucket queue drains run (one per error stage)
   int64_t rejectedByError = 0;    // collapses refused by the exact vertical check
+  int64_t trianglesAfterPredecimation = 0;  // 0 when the pre-decimation did not run
 };
 
 // Simplifies the grid mesh `gridMesh` (as built by buildGridMesh(grid)) of
