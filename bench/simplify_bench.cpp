@@ -7,7 +7,9 @@
 // triangles, output triangles, the measured vertical RMSE and maximum error
 // against every covered DSM pixel, flipped (or zero-area) triangles seen
 // from above, seconds of the simplify step, and million input pixels per
-// second per core (single-threaded). A human table, then JSON lines.
+// second per core (single-threaded), and how much the process's peak RSS grew
+// during the simplify call (the step's working memory on top of its input
+// mesh, which the caller already holds). A human table, then JSON lines.
 //
 // Usage: simplify_bench [--ratio F] [--max-error M] [--town-size N]
 //                       [--data DIR] [--wireframe OUT.ppm] [--repeat K]
@@ -23,6 +25,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -119,7 +122,23 @@ struct Row {
   std::string input, method;
   int64_t pixels = 0, trisIn = 0, trisOut = 0, flipped = 0;
   double rmse = 0, maxErr = 0, seconds = 0;
+  double peakMb = 0;  // growth of the process's peak RSS during the first run (0 when the peak was already higher)
 };
+
+// Peak resident set (VmHWM) and current resident set (VmRSS) in MB, Linux.
+double procStatusMb(const char* key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind(key, 0) == 0) return std::stod(line.substr(std::strlen(key))) / 1024.0;
+  return 0;
+}
+
+// Resets VmHWM to the current RSS (Linux >= 4.0), so that each run's peak can be read.
+void resetPeakRss() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+}
 
 int64_t countFlipped(const TileMesh& m) {
   int64_t f = 0;
@@ -132,11 +151,14 @@ template <class F>
 Row runOne(const Input& in, const std::string& method, int repeat, F&& simplify) {
   const TileMesh grid = buildGridMesh(in.grid);
   TileMesh out;
-  double best = 1e30;
+  double best = 1e30, peakMb = 0;
   for (int r = 0; r < repeat; ++r) {
     TileMesh copy = grid;
+    resetPeakRss();
+    const double before = procStatusMb("VmRSS:");
     const auto t0 = std::chrono::steady_clock::now();
     out = simplify(in.grid, std::move(copy));
+    if (r == 0) peakMb = std::max(0.0, procStatusMb("VmHWM:") - before);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   const Rect all{in.grid.xs.front() - 1, in.grid.ys.back() - 1, in.grid.xs.back() + 1, in.grid.ys.front() + 1};
@@ -151,6 +173,7 @@ Row runOne(const Input& in, const std::string& method, int repeat, F&& simplify)
   row.rmse = e.rmse;
   row.maxErr = e.max;
   row.seconds = best;
+  row.peakMb = peakMb;
   return row;
 }
 
@@ -247,17 +270,17 @@ int main(int argc, char** argv) {
     rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), bounded); }));
   }
 
-  std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %10s\n", "input", "method", "tris in", "tris out", "RMSE m",
-              "max m", "flipped", "seconds", "Mpx/s/core");
+  std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %10s %8s\n", "input", "method", "tris in", "tris out", "RMSE m",
+              "max m", "flipped", "seconds", "Mpx/s/core", "peak MB");
   for (const Row& r : rows)
-    std::printf("%-24s %-24s %10lld %9lld %8.3f %8.3f %7lld %8.4f %10.2f\n", r.input.c_str(), r.method.c_str(),
+    std::printf("%-24s %-24s %10lld %9lld %8.3f %8.3f %7lld %8.4f %10.2f %8.1f\n", r.input.c_str(), r.method.c_str(),
                 (long long)r.trisIn, (long long)r.trisOut, r.rmse, r.maxErr, (long long)r.flipped, r.seconds,
-                r.pixels / r.seconds / 1e6);
+                r.pixels / r.seconds / 1e6, r.peakMb);
   for (const Row& r : rows)
     std::printf("{\"input\":\"%s\",\"method\":\"%s\",\"pixels\":%lld,\"triangles_in\":%lld,\"triangles_out\":%lld,"
-                "\"rmse\":%.6f,\"max_error\":%.6f,\"flipped\":%lld,\"seconds\":%.6f,\"mpx_per_s_per_core\":%.4f}\n",
+                "\"rmse\":%.6f,\"max_error\":%.6f,\"flipped\":%lld,\"seconds\":%.6f,\"mpx_per_s_per_core\":%.4f,\"peak_rss_growth_mb\":%.1f}\n",
                 r.input.c_str(), r.method.c_str(), (long long)r.pixels, (long long)r.trisIn, (long long)r.trisOut,
-                r.rmse, r.maxErr, (long long)r.flipped, r.seconds, r.pixels / r.seconds / 1e6);
+                r.rmse, r.maxErr, (long long)r.flipped, r.seconds, r.pixels / r.seconds / 1e6, r.peakMb);
 
   if (!wireframe.empty()) {
     SimplifyOptions bounded;

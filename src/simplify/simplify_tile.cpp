@@ -823,6 +823,12 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   } else {
     for (int k = 2; k >= 0; --k) bounds.push_back(opt_.maxError * std::pow(2.0, -k));
   }
+  // Stages below the pre-decimation's bound would find (almost) nothing: the
+  // RTIN triangles already use that much error.
+  if (stats_.trianglesAfterPredecimation > 0) {
+    const double pre = ratioMode ? opt_.predecimateRatioError : opt_.predecimateFraction * opt_.maxError;
+    while (bounds.size() > 1 && bounds[1] <= pre) bounds.erase(bounds.begin());
+  }
   for (double bound : bounds) {
     if (targetReached()) break;
     if (opt_.method == SimplifyMethod::kImproved) bucketStage(bound);

@@ -57,7 +57,7 @@ struct SimplifyOptions {
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
   double predecimateFraction = 0.5;
-  double predecimateRatioError = 0.05;      // metres
+  double predecimateRatioError = 0.5;       // metres (town 0.5 %: RMSE 0.61 at 0.05, 0.53 at 0.5, and 3x faster)
   double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
 };
 
