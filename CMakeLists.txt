@@ -31,6 +31,14 @@ target_compile_options(landmesh_lib PRIVATE -Wall -Wextra)
 target_link_libraries(landmesh_lib PUBLIC GDAL::GDAL TBB::tbb PkgConfig::TURBOJPEG PkgConfig::ZSTD
                                           nlohmann_json::nlohmann_json)
 landmesh_sanitize(landmesh_lib)
+# meshoptimizer (Debian libmeshoptimizer-dev), when found: EXT_meshopt_compression in the glb writer.
+find_path(MESHOPTIMIZER_INCLUDE_DIR meshoptimizer.h)
+find_library(MESHOPTIMIZER_LIBRARY meshoptimizer)
+if(MESHOPTIMIZER_INCLUDE_DIR AND MESHOPTIMIZER_LIBRARY)
+  target_include_directories(landmesh_lib PRIVATE ${MESHOPTIMIZER_INCLUDE_DIR})
+  target_link_libraries(landmesh_lib PRIVATE ${MESHOPTIMIZER_LIBRARY})
+  target_compile_definitions(landmesh_lib PUBLIC LANDMESH_HAVE_MESHOPTIMIZER=1)
+endif()
 
 add_executable(landmesh apps/landmesh/main.cpp)
 target_link_libraries(landmesh PRIVATE landmesh_lib CLI11::CLI11)

@@ -8,6 +8,11 @@ target_compile_definitions(landmesh_tests PRIVATE
   LANDMESH_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
   LANDMESH_BINARY="$<TARGET_FILE:landmesh>")
 add_dependencies(landmesh_tests landmesh)
+if(MESHOPTIMIZER_INCLUDE_DIR AND MESHOPTIMIZER_LIBRARY)  # the glb tests decode meshopt streams
+  target_include_directories(landmesh_tests PRIVATE ${MESHOPTIMIZER_INCLUDE_DIR})
+endif()
 landmesh_sanitize(landmesh_tests)
 include(GoogleTest)
 gtest_discover_tests(landmesh_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Real third-party clients (glTF-Validator, three.js, view3dscene, assimp) on real runs: label `clients`.
+add_subdirectory(clients)

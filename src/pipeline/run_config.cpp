@@ -6,20 +6,21 @@ namespace landmesh {
 
 Status parseFormats(const std::string& list, OutputFormats* out) {
   OutputFormats f;
-  f.vrml = f.obj = false;
+  f.vrml = f.obj = f.glb = false;
   std::stringstream in(list);
   std::string item;
   int count = 0;
   while (std::getline(in, item, ',')) {
     if (item == "vrml") f.vrml = true;
     else if (item == "obj") f.obj = true;
-    else if (item == "glb" || item == "3dtiles")
-      return Status::badInput("--formats: '" + item + "' is not implemented yet (available: vrml, obj)");
+    else if (item == "glb") f.glb = true;
+    else if (item == "3dtiles")
+      return Status::badInput("--formats: '" + item + "' is not implemented yet (available: vrml, obj, glb)");
     else
-      return Status::badInput("--formats: unknown format '" + item + "' (available: vrml, obj)");
+      return Status::badInput("--formats: unknown format '" + item + "' (available: vrml, obj, glb)");
     ++count;
   }
-  if (count == 0) return Status::badInput("--formats: empty list (available: vrml, obj)");
+  if (count == 0) return Status::badInput("--formats: empty list (available: vrml, obj, glb)");
   *out = f;
   return Status::ok();
 }
@@ -28,6 +29,7 @@ std::vector<std::string> formatNames(const OutputFormats& f) {
   std::vector<std::string> names;
   if (f.vrml) names.push_back("vrml");
   if (f.obj) names.push_back("obj");
+  if (f.glb) names.push_back("glb");
   return names;
 }
 

@@ -6,6 +6,7 @@
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/io/atomic_file.hpp"
+#include "landmesh/io/gltf_writer.hpp"
 #include "landmesh/io/mesh_codec.hpp"
 #include "landmesh/io/tile_formats.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
@@ -150,10 +151,11 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   text.origin[1] = ctx.origin[1];
   text.origin[2] = ctx.origin[2];
   std::vector<Uv> uv;
+  std::vector<uint8_t> jpeg;
   if (ctx.ortho && reader) {
     StageTimer timer(r.seconds.texture);
     auto [w, h] = textureSize(*ctx.ortho, core);
-    std::vector<uint8_t> rgb, jpeg;
+    std::vector<uint8_t> rgb;
     Status st = reader->readTexture(core, w, h, &rgb);
     if (st.isOk()) st = encodeJpeg(rgb.data(), w, h, ctx.config.jpegQuality, &jpeg);
     if (st.isOk()) {
@@ -175,6 +177,9 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   }
   if (st.isOk() && ctx.config.formats.vrml) {
     st = writeFileAtomic(ctx.tilesDir / (text.name + ".wrl"), ctx.tmpDir, formatVrmlTile(mesh, uv, text));
+  }
+  if (st.isOk() && ctx.config.formats.glb) {
+    st = writeFileAtomic(ctx.tilesDir / (text.name + ".glb"), ctx.tmpDir, formatGlb(mesh, uv, &jpeg, text, GlbOptions()));
   }
   if (!st.isOk()) fail(r, st);
   return result;

@@ -15,6 +15,7 @@ namespace landmesh {
 struct OutputFormats {
   bool vrml = true;  // DIR/scene.wrl + DIR/tiles/R_C.wrl
   bool obj = true;   // DIR/tiles/R_C.obj + .mtl
+  bool glb = false;  // DIR/tiles/R_C.glb
 };
 
 // Parses a comma-separated list such as "vrml,obj". kBadInput naming

@@ -1,0 +1,126 @@
+#!/usr/bin/env bash
+# Opens a landmesh output folder with real third-party clients.
+# Usage: check_outputs.sh [--client gltf|vrml|view3dscene|assimp|all] OUTDIR
+#   gltf         Khronos glTF-Validator on every tiles/*.glb
+#   vrml         three.js VRMLLoader on every tiles/*.wrl and on scene.wrl
+#                (its Inlines resolved, textures loaded)
+#   view3dscene  Castle Game Engine's view3dscene renders scene.wrl under Xvfb
+#                (Mesa llvmpipe): no warning in its log, a non-blank picture
+#                (kept as OUTDIR/.landmesh/clients/view3dscene.png)
+#   assimp       assimp imports every tiles/*.obj (+ .mtl) with its
+#                ValidateDataStructure step: no error or warning, faces,
+#                textures present
+# The clients are installed first by install_clients.sh (fast when present)
+# into $LANDMESH_CLIENTS (default /tmp/landmesh-clients).
+# Exit status: 0 all pass; 1 a client reported a problem, or the folder lacks
+# the files to check; 77 the clients cannot be installed here (reason
+# printed; CTest reports SKIP); 2 bad usage.
+set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+client=all
+if [ "${1:-}" = --client ]; then client=${2:-}; shift 2; fi
+out=${1:-}
+case "$client" in gltf|vrml|view3dscene|assimp|all) ;; *) echo "check_outputs: unknown client '$client'" >&2; exit 2;; esac
+[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--client gltf|vrml|view3dscene|assimp|all] OUTDIR" >&2; exit 2; }
+[ -d "$out/tiles" ] || { echo "check_outputs: $out/tiles does not exist (did the landmesh run fail?)" >&2; exit 1; }
+out=$(cd "$out" && pwd)
+dest="${LANDMESH_CLIENTS:-/tmp/landmesh-clients}"
+
+bash "$here/install_clients.sh" "$dest"
+st=$?
+if [ $st -eq 77 ]; then echo "SKIP: $(cat "$dest/unavailable.txt" 2>/dev/null || echo 'clients unavailable')"; exit 77; fi
+[ $st -eq 0 ] || { echo "check_outputs: install_clients.sh failed (status $st)" >&2; exit 1; }
+cp "$here"/*.mjs "$dest"/ || exit 1
+shopt -s nullglob
+rc=0
+fail() { echo "  PROBLEM: $*"; rc=1; }
+
+check_gltf() {
+  local glbs=("$out"/tiles/*.glb)
+  [ ${#glbs[@]} -gt 0 ] || { fail "no tiles/*.glb in $out (run with --formats ...,glb)"; return; }
+  echo "== glTF-Validator: ${#glbs[@]} glb files"
+  (cd "$dest" && node gltf_check.mjs "${glbs[@]}") || rc=1
+}
+
+check_vrml() {
+  local wrls=("$out"/tiles/*.wrl)
+  [ ${#wrls[@]} -gt 0 ] && [ -f "$out/scene.wrl" ] || { fail "no scene.wrl or tiles/*.wrl in $out"; return; }
+  echo "== three.js VRMLLoader: scene.wrl + ${#wrls[@]} tiles"
+  (cd "$dest" && node vrml_check.mjs "$out/scene.wrl" "${wrls[@]}") || rc=1
+}
+
+check_view3dscene() {
+  [ -f "$out/scene.wrl" ] || { fail "no scene.wrl in $out"; return; }
+  local tmp shot log colours st problems=()
+  tmp=$(mktemp -d)
+  mkdir -p "$out/.landmesh/clients"
+  shot="$out/.landmesh/clients/view3dscene.png"
+  rm -f "$shot"
+  echo "== view3dscene: $out/scene.wrl"
+  # A fresh HOME gives a fresh config and log file. view3dscene exits 0 whatever it finds: read its log.
+  HOME=$tmp timeout 180 xvfb-run -a -s "-screen 0 1280x1024x24" \
+    view3dscene "$out/scene.wrl" --geometry 800x600 --screenshot 0 "$shot" >"$tmp/stdout" 2>&1
+  st=$?
+  log=$tmp/.config/view3dscene/view3dscene.log
+  [ $st -eq 0 ] || problems+=("view3dscene exit status $st: $(tail -3 "$tmp/stdout" | tr '\n' ' ')")
+  if [ -s "$shot" ]; then
+    colours=$(/usr/bin/convert "$shot" -format '%k' info: 2>/dev/null || echo 0)
+    [ "$colours" -ge 64 ] || problems+=("screenshot looks blank ($colours colours)")
+  else
+    problems+=("no screenshot written"); colours=0
+  fi
+  if [ -f "$log" ]; then
+    # A warning can span two lines ("Warning: Texture: Cannot load the texture:\nUnable to open file ...").
+    while IFS= read -r l; do problems+=("log: $l"); done < <(awk '/^Warning:/{w=$0; getline n;
+        if (n !~ /^(Warning:|Config:|Path:|Rendering|Loaded|-----|  [0-9])/) w=w" "n; print w}' "$log" |
+      grep -vE 'OpenAL|Sound:|ApplicationConfig')
+    echo "  $(grep -m1 '^Loaded "' "$log")"
+    echo "  $(grep -m1 '^Rendering Initialized' "$log")"
+  else
+    problems+=("no log file ($log)")
+  fi
+  echo "  screenshot $shot: ${colours} colours"
+  for p in "${problems[@]}"; do fail "$p"; done
+  [ ${#problems[@]} -eq 0 ] && echo "  OK"
+  rm -rf "$tmp"
+}
+
+check_assimp() {
+  local objs=("$out"/tiles/*.obj) f tmp log info faces verts texs bad=0
+  [ ${#objs[@]} -gt 0 ] || { fail "no tiles/*.obj in $out"; return; }
+  echo "== assimp: ${#objs[@]} obj files"
+  for f in "${objs[@]}"; do
+    tmp=$(mktemp -d)
+    local problems=()
+    # -vds: run ValidateDataStructure; -l: print the import log. Progress lines ("12.5 %") dropped.
+    log=$(cd "$(dirname "$f")" && assimp dump "$f" "$tmp/out.assxml" -l -vds 2>&1 | grep -vE '^ *[0-9.]+ %$')
+    info=$(cd "$(dirname "$f")" && assimp info "$f" 2>&1 | grep -vE '^ *[0-9.]+ %$')
+    faces=$(sed -n 's/^Faces: *//p' <<<"$info"); verts=$(sed -n 's/^Vertices: *//p' <<<"$info")
+    if grep -q 'ERROR' <<<"$info" || [ ! -s "$tmp/out.assxml" ]; then problems+=("import failed: $(grep -m1 -i 'error' <<<"$info$log")"); fi
+    while IFS= read -r l; do [ -n "$l" ] && problems+=("log: $l"); done < <(grep -E '^(Error|Warn)' <<<"$log")
+    [ "${faces:-0}" -gt 0 ] 2>/dev/null || problems+=("no faces")
+    texs=$(awk '/^Texture Refs:/{on=1;next} on&&/^ +'"'"'/{gsub(/^ +'"'"'|'"'"'$/,"");print;next} on{on=0}' <<<"$info")
+    while IFS= read -r t; do
+      [ -z "$t" ] && continue
+      [ -f "$(dirname "$f")/$t" ] || problems+=("texture missing: $t")
+    done < <(sort -u <<<"$texs")
+    if [ ${#problems[@]} -gt 0 ]; then
+      bad=$((bad + 1)); echo "$f: FAIL verts=${verts:-?} faces=${faces:-?}"
+      for p in "${problems[@]}"; do fail "$p"; done
+    else
+      echo "$f: OK verts=${verts:-?} faces=${faces:-?} textures=$(sort -u <<<"$texs" | grep -c .)"
+    fi
+    rm -rf "$tmp"
+  done
+  echo "  assimp: $((${#objs[@]} - bad)) of ${#objs[@]} obj files OK"
+}
+
+case "$client" in
+  gltf) check_gltf ;;
+  vrml) check_vrml ;;
+  view3dscene) check_view3dscene ;;
+  assimp) check_assimp ;;
+  all) check_gltf; check_vrml; check_view3dscene; check_assimp ;;
+esac
+[ $rc -eq 0 ] && echo "check_outputs: $client: PASS ($out)" || echo "check_outputs: $client: FAIL ($out)"
+exit $rc
