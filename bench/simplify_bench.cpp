@@ -12,10 +12,11 @@
 // mesh, which the caller already holds). A human table, then JSON lines.
 //
 // Usage: simplify_bench [--ratio F] [--max-error M] [--town-size N]
-//                       [--data DIR] [--wireframe OUT.ppm] [--repeat K]
+//                       [--data DIR] [--wireframe OUT.ppm] [--wireframe-scale S]
+//                       [--repeat K]
 // --wireframe writes the town tile's landmesh result (max-error mode) as a
-// wireframe over a hillshade, binary PPM (scripts/render_simplify_wireframe.sh
-// turns it into a PNG).
+// wireframe over a hillshade, binary PPM, S image pixels per grid pixel
+// (default 2; scripts/render_simplify_wireframe.sh turns it into a PNG).
 #include <gdal.h>
 #include <meshoptimizer.h>
 
@@ -193,6 +194,7 @@ bool writeWireframe(const HeightGrid& g, const TileMesh& m, const std::string& p
       } else {
         shade = 0.05;
       }
+      shade = std::round(shade * 10) / 10;  // few grey levels: the PNG stays small despite sensor noise
       uint8_t* p = &img[(std::size_t(y) * W + x) * 3];
       p[0] = p[1] = p[2] = uint8_t(255 * shade);
     }
@@ -227,6 +229,7 @@ int main(int argc, char** argv) {
   int townSize = 512, repeat = 3;
   std::string data = std::filesystem::path(LANDMESH_SOURCE_DIR) / ".." / "shared" / "data";
   std::string wireframe;
+  int wireframeScale = 2;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     auto next = [&]() -> std::string {
@@ -238,6 +241,7 @@ int main(int argc, char** argv) {
     else if (arg == "--town-size") townSize = std::stoi(next());
     else if (arg == "--data") data = next();
     else if (arg == "--wireframe") wireframe = next();
+    else if (arg == "--wireframe-scale") wireframeScale = std::max(1, std::stoi(next()));
     else if (arg == "--repeat") repeat = std::max(1, std::stoi(next()));
     else { std::fprintf(stderr, "simplify_bench: unknown option %s\n", arg.c_str()); return 2; }
   }
@@ -286,7 +290,7 @@ int main(int argc, char** argv) {
     SimplifyOptions bounded;
     bounded.maxError = maxError;
     const TileMesh out = simplifyTile(inputs[0].grid, buildGridMesh(inputs[0].grid), bounded);
-    if (!writeWireframe(inputs[0].grid, out, wireframe, 2)) {
+    if (!writeWireframe(inputs[0].grid, out, wireframe, wireframeScale)) {
       std::fprintf(stderr, "simplify_bench: cannot write %s\n", wireframe.c_str());
       return 1;
     }
