@@ -71,8 +71,12 @@ check_view3dscene() {
   fi
   if [ -f "$log" ]; then
     # A warning can span two lines ("Warning: Texture: Cannot load the texture:\nUnable to open file ...").
-    while IFS= read -r l; do problems+=("log: $l"); done < <(awk '/^Warning:/{w=$0; getline n;
-        if (n !~ /^(Warning:|Config:|Path:|Rendering|Loaded|-----|  [0-9])/) w=w" "n; print w}' "$log" |
+    # (Each warning is kept; a plain `getline` would swallow a warning that follows another.)
+    while IFS= read -r l; do problems+=("log: $l"); done < <(awk '
+        /^Warning:/ { if (w != "") print w; w = $0; cont = 1; next }
+        cont && w != "" && $0 !~ /^(Warning:|Config:|Path:|Rendering|Loaded|Textures:|-----|  [0-9])/ { w = w " " $0 }
+        { cont = 0 }
+        END { if (w != "") print w }' "$log" |
       grep -vE 'OpenAL|Sound:|ApplicationConfig')
     echo "  $(grep -m1 '^Loaded "' "$log")"
     echo "  $(grep -m1 '^Rendering Initialized' "$log")"
