@@ -4,6 +4,7 @@
 #include <cpl_error.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "landmesh/eval/run_evaluator.hpp"
+#include "landmesh/pipeline/progress.hpp"
 #include "landmesh/pipeline/run_landmesh.hpp"
 #include "landmesh/synth/town_generator.hpp"
 
@@ -40,6 +42,7 @@ std::string joinArgs(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   CPLSetErrorHandler(CPLQuietErrorHandler);  // GDAL errors come back as Status messages
+  std::signal(SIGXFSZ, SIG_IGN);             // a file size limit fails the write (EFBIG), named, exit 1
   CLI::App app{"landmesh " LANDMESH_VERSION
                ": streams a DSM (+ orthophoto) of any size into simplified, textured, seamless mesh tiles"};
   app.set_version_flag("--version", "landmesh " LANDMESH_VERSION);
@@ -80,6 +83,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   runCmd->add_option("--jpeg-quality", run.jpegQuality, "JPEG quality of the texture tiles (1..100)")
       ->capture_default_str();
+  runCmd->add_flag("--resume", run.resume,
+                   "Skip the tiles a previous run into --out finished (same inputs and options); same bytes as an "
+                   "uninterrupted run");
   runCmd->add_flag("--force", run.force, "Write into a non-empty folder that is not a previous landmesh run");
   runCmd->add_flag("--quiet", run.quiet, "No progress output (errors and the summary line only)");
 
@@ -145,7 +151,11 @@ int main(int argc, char** argv) {
     run.commandLine = joinArgs(argc, argv);
     landmesh::RunOutcome outcome;
     s = landmesh::runLandmesh(run, &outcome);
-    if (!outcome.summary.empty()) std::fprintf(stderr, "landmesh: %s -> %s\n", outcome.summary.c_str(), run.outDir.c_str());
+    if (!outcome.summary.empty()) {
+      char ts[32];
+      std::fprintf(stderr, "%s landmesh: %s -> %s\n", landmesh::timestampNow(ts), outcome.summary.c_str(),
+                   run.outDir.c_str());
+    }
     return report(s);
   }
   if (planCmd->parsed()) {

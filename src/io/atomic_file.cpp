@@ -36,4 +36,36 @@ Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem:
   return Status::ok();
 }
 
+uint64_t checksum64(std::string_view data) {
+  // FNV-1a over 8-byte words with a final avalanche (splitmix64).
+  uint64_t h = 0xcbf29ce484222325ull ^ data.size();
+  std::size_t i = 0;
+  for (; i + 8 <= data.size(); i += 8) {
+    uint64_t w;
+    std::memcpy(&w, data.data() + i, 8);
+    h = (h ^ w) * 0x100000001b3ull;
+    h ^= h >> 29;
+  }
+  for (; i < data.size(); ++i) h = (h ^ static_cast<unsigned char>(data[i])) * 0x100000001b3ull;
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ull;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebull;
+  h ^= h >> 31;
+  return h;
+}
+
+Status readFile(const std::filesystem::path& path, std::string* data) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return Status::runtime("cannot read " + path.string() + ": " + std::strerror(errno));
+  data->clear();
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data->append(buf, n);
+  const bool bad = std::ferror(f) != 0;
+  std::fclose(f);
+  if (bad) return Status::runtime("cannot read " + path.string() + ": read error");
+  return Status::ok();
+}
+
 }  // namespace landmesh

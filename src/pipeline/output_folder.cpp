@@ -3,7 +3,7 @@
 namespace landmesh {
 namespace fs = std::filesystem;
 
-Status prepareOutputFolder(const fs::path& dir, bool force) {
+Status prepareOutputFolder(const fs::path& dir, bool force, bool resume) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) return Status::badInput("--out " + dir.string() + ": exists and is not a folder");
@@ -13,7 +13,10 @@ Status prepareOutputFolder(const fs::path& dir, bool force) {
       return Status::badInput("--out " + dir.string() +
                               ": folder is not empty and holds no previous landmesh run (use --force to write into it)");
     }
-    if (previousRun) {
+    if (previousRun && resume) {
+      for (const char* name : {"scene.wrl", "report.json"}) fs::remove(dir / name, ec);
+      fs::remove_all(dir / ".landmesh" / "tmp", ec);
+    } else if (previousRun) {
       for (const char* name : {"tiles", ".landmesh", "scene.wrl", "report.json"}) fs::remove_all(dir / name, ec);
     }
   }

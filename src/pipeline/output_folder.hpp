@@ -10,9 +10,11 @@
 namespace landmesh {
 
 // Creates DIR/tiles and DIR/.landmesh/tmp. A previous run's outputs are
-// removed first (a new run starts clean). kBadInput naming --out when DIR
-// is a file, or is non-empty and not a landmesh run and !force; kRuntime
-// when a folder cannot be created.
-Status prepareOutputFolder(const std::filesystem::path& dir, bool force);
+// removed first (a new run starts clean), except with `resume`, which keeps
+// the tiles and the manifest and removes only what is rewritten at the end
+// (report.json, scene.wrl) and stale temporary files. kBadInput naming
+// --out when DIR is a file, or is non-empty and not a landmesh run and
+// !force; kRuntime when a folder cannot be created.
+Status prepareOutputFolder(const std::filesystem::path& dir, bool force, bool resume);
 
 }  // namespace landmesh

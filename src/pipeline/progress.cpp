@@ -1,4 +1,4 @@
-#include "progress.hpp"
+#include "landmesh/pipeline/progress.hpp"
 
 #include <unistd.h>
 

@@ -19,12 +19,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/io/tile_formats.hpp"
+#include "landmesh/pipeline/manifest.hpp"
 #include "landmesh/pipeline/seam_board.hpp"
 #include "output_folder.hpp"
-#include "progress.hpp"
+#include "landmesh/pipeline/progress.hpp"
 #include "run_report.hpp"
 #include "landmesh/pipeline/tile_stages.hpp"
 
@@ -81,8 +83,27 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
-  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force));
+  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume));
   configureBlockCache(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr);
+
+  // Tiles an earlier run finished (--resume), and the tiles to compute: the
+  // unfinished ones and their finished neighbours, whose seams they need.
+  Manifest manifest;
+  std::map<int64_t, TileResult> finished;
+  const nlohmann::json fingerprint = runFingerprint(ctx);
+  LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(ctx.outDir, fingerprint, ctx.plan, &finished)
+                                         : manifest.create(ctx.outDir, fingerprint));
+  std::vector<int64_t> toCompute;
+  for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
+    bool needed = !finished.count(i);
+    const TileKey k = ctx.plan.keyOf(i);
+    const TileKey around[4] = {{k.row, k.col - 1}, {k.row, k.col + 1}, {k.row - 1, k.col}, {k.row + 1, k.col}};
+    for (const TileKey& n : around) {
+      if (n.row >= 0 && n.col >= 0 && n.row < ctx.plan.Nh && n.col < ctx.plan.Nw && !finished.count(ctx.plan.indexOf(n)))
+        needed = true;
+    }
+    if (needed) toCompute.push_back(i);
+  }
 
   const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
   oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
@@ -93,6 +114,18 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   RunTotals totals(ctx.plan);
   Progress progress(tileCount, config.quiet);
   SeamBoard board(ctx.plan, config.stitchOptions);
+  {
+    std::size_t next = 0;
+    for (int64_t i = 0; i < tileCount; ++i) {
+      if (next < toCompute.size() && toCompute[next] == i) {
+        ++next;
+        continue;
+      }
+      board.markAbsent(ctx.plan.keyOf(i));
+      totals.add(finished.at(i));
+      progress.tileDone(false);
+    }
+  }
   std::atomic<int64_t> nextTile{0};
   oneapi::tbb::enumerable_thread_specific<std::unique_ptr<TileReader>> readers;
   // The calling thread's own reader (opened once per thread, never shared).
@@ -111,11 +144,11 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   flow::graph g;
   flow::input_node<int64_t> source(g, [&](oneapi::tbb::flow_control& fc) -> int64_t {
     const int64_t i = nextTile.fetch_add(1);
-    if (i >= tileCount) {
+    if (i >= static_cast<int64_t>(toCompute.size())) {
       fc.stop();
       return 0;
     }
-    return i;
+    return toCompute[static_cast<std::size_t>(i)];
   });
   flow::limiter_node<int64_t, long> limiter(g, tokens);
   flow::function_node<int64_t, DensePtr> read(g, flow::unlimited, [&](int64_t index) {
@@ -168,12 +201,21 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
         result = std::make_shared<TileResult>(scratch);
         return;
       }
+      auto done = finished.find(ctx.plan.indexOf(scratch.key));
+      if (done != finished.end()) {  // finished earlier: only its seams were needed
+        result = std::make_shared<TileResult>(done->second);
+        return;
+      }
       result = writeStage(ctx, reader, *job);
     });
     if (!result) result = std::make_shared<TileResult>(scratch);
     return result;
   });
   flow::function_node<ResultPtr, flow::continue_msg> done(g, flow::serial, [&](ResultPtr result) {
+    if (result->status.isOk() && !result->resumed) {
+      Status s = manifest.append(*result);
+      if (!s.isOk()) result->status = s.withContext("tile " + result->key.name());
+    }
     totals.add(*result);
     progress.tileDone(!result->status.isOk());
     return flow::continue_msg();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -142,6 +143,26 @@ nlohmann::json inputToJson(const RasterInfo& r) {
                       {"bounds", {r.west(), r.south(), r.east(), r.north()}}};
   j["nodata"] = r.hasNodata ? nlohmann::json(r.nodata) : nlohmann::json(nullptr);
   return j;
+}
+
+nlohmann::json runFingerprint(const RunContext& ctx) {
+  auto file = [](const std::string& path) -> nlohmann::json {
+    if (path.empty()) return nullptr;
+    std::error_code ec;
+    const auto abs = std::filesystem::absolute(path, ec);
+    const auto size = std::filesystem::file_size(path, ec);
+    const auto mtime = std::filesystem::last_write_time(path, ec).time_since_epoch().count();
+    return {{"path", abs.string()}, {"bytes", static_cast<int64_t>(size)}, {"mtime", static_cast<int64_t>(mtime)}};
+  };
+  const RunConfig& c = ctx.config;
+  return {{"version", LANDMESH_VERSION},
+          {"dsm", file(c.dsmPath)},
+          {"ortho", file(c.orthoPath)},
+          {"tiling", {c.tiling.tileSize, c.tiling.overlap, c.tiling.sampling}},
+          {"simplify", {c.simplify, c.simplifyOptions.maxError, c.simplifyOptions.ratio, c.simplifyOptions.colorWeight}},
+          {"stitch_epsilon", c.stitchOptions.epsilon},
+          {"formats", formatNames(c.formats)},
+          {"jpeg_quality", c.jpegQuality}};
 }
 
 double peakRssMb() {

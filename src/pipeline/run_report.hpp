@@ -49,6 +49,11 @@ nlohmann::json inputToJson(const RasterInfo& info);
 nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int threads, std::size_t tokens,
                            double seconds);
 std::string summaryLine(const RunContext& ctx, const RunTotals& totals, double seconds);
+// What must match for --resume to reuse a previous run's tiles: the
+// version, the inputs (absolute path, size and modification time of each
+// file) and every option that changes output bytes.
+nlohmann::json runFingerprint(const RunContext& ctx);
+
 // Peak resident memory of this process (VmHWM), MB.
 double peakRssMb();
 

@@ -33,6 +33,13 @@ void SeamBoard::mergeIfBothPresent(TileKey k, Side side) {
   const TileKey n = neighbour(k, side);
   auto self = tiles_.find(plan_.indexOf(k));
   auto other = tiles_.find(plan_.indexOf(n));
+  if (self != tiles_.end() && absent_.count(plan_.indexOf(n))) {
+    Seam& seam = seams_[seamId(k, side)];
+    seam.ready = true;
+    seam.stitched = false;
+    seam.consumers = 1;  // the absent tile never takes it
+    return;
+  }
   if (self == tiles_.end() || other == tiles_.end()) return;
   Seam& seam = seams_[seamId(k, side)];
   if (seam.ready) return;

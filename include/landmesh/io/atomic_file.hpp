@@ -3,6 +3,7 @@
 // file with its final name is always complete.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -15,5 +16,12 @@ namespace landmesh {
 // (same file system). kRuntime naming `path` on any failure (open, short
 // write, disk full, rename); the temporary file is removed then.
 Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data);
+
+// A fast 64-bit checksum of `data` (not cryptographic): detects truncated,
+// altered or swapped output files when a run is resumed.
+uint64_t checksum64(std::string_view data);
+
+// Reads a whole file. kRuntime naming the file when it cannot be read.
+Status readFile(const std::filesystem::path& path, std::string* data);
 
 }  // namespace landmesh

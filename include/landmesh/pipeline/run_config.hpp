@@ -36,6 +36,7 @@ struct RunConfig {
   int jpegQuality = 85;     // 1..100
   int denseTiles = 0;       // tiles in the dense stages at once; 0: 2 x threads
   bool force = false;       // write into a non-empty folder that is not a landmesh run
+  bool resume = false;      // skip the tiles a previous run of the same inputs and options finished
   bool quiet = false;
   std::string commandLine;  // for the report
 };

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "landmesh/pipeline/tile_work.hpp"
@@ -22,6 +23,11 @@ class SeamBoard {
   // Takes a cut tile (failed or not) and returns the jobs (this tile's
   // and/or neighbours') that became ready, in tile index order.
   std::vector<WritePtr> add(ParkedPtr tile);
+
+  // Declares a tile that will never arrive because an earlier run finished
+  // it and none of its neighbours needs it (--resume): its seams count as
+  // settled without stitching. Call before any add().
+  void markAbsent(TileKey k) { absent_.insert(plan_.indexOf(k)); }
 
   // Tiles held now, and the most ever held at once.
   std::size_t waiting() const { return tiles_.size(); }
@@ -51,6 +57,7 @@ class SeamBoard {
   StitchOptions options_;
   std::unordered_map<int64_t, Entry> tiles_;  // by tile index, held until released
   std::unordered_map<int64_t, Seam> seams_;
+  std::unordered_set<int64_t> absent_;
   std::size_t maxWaiting_ = 0;
 };
 

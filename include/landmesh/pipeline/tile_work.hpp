@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "landmesh/core/height_grid.hpp"
@@ -38,6 +40,9 @@ struct TileResult {
   VerticalError error;       // simplified + cut tile against its core's pixels
   double zmin = 0, zmax = 0; // height range of the written mesh (metres)
   StageSeconds seconds;
+  // Files written for the tile (name under DIR/tiles, checksum64 of bytes).
+  std::vector<std::pair<std::string, uint64_t>> files;
+  bool resumed = false;  // finished by an earlier run, not written again
 };
 
 // A tile in the dense stages (holds a limiter token).

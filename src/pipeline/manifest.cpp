@@ -1,0 +1,122 @@
+#include "landmesh/pipeline/manifest.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+#include <unistd.h>
+
+#include "landmesh/io/atomic_file.hpp"
+
+namespace landmesh {
+namespace fs = std::filesystem;
+
+nlohmann::json tileRecord(const TileResult& r) {
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& [name, sum] : r.files) files[name] = std::to_string(sum);
+  return {{"row", r.key.row},
+          {"col", r.key.col},
+          {"triangles_in", r.trianglesIn},
+          {"triangles_out", r.trianglesOut},
+          {"rmse", r.error.rmse},
+          {"max_error", r.error.max},
+          {"samples", r.error.samples},
+          {"zmin", r.zmin},
+          {"zmax", r.zmax},
+          {"files", files}};
+}
+
+bool parseTileRecord(const nlohmann::json& j, TileResult* r) {
+  try {
+    r->key = {j.at("row").get<int64_t>(), j.at("col").get<int64_t>()};
+    r->trianglesIn = j.at("triangles_in").get<int64_t>();
+    r->trianglesOut = j.at("triangles_out").get<int64_t>();
+    r->error.rmse = j.at("rmse").get<double>();
+    r->error.max = j.at("max_error").get<double>();
+    r->error.samples = j.at("samples").get<int64_t>();
+    r->zmin = j.at("zmin").get<double>();
+    r->zmax = j.at("zmax").get<double>();
+    r->files.clear();
+    for (const auto& [name, sum] : j.at("files").items()) r->files.emplace_back(name, std::stoull(sum.get<std::string>()));
+    r->status = Status::ok();
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+Manifest::~Manifest() {
+  if (file_) std::fclose(file_);
+}
+
+Status Manifest::openForAppend() {
+  const fs::path path = dir_ / ".landmesh" / "manifest.jsonl";
+  file_ = std::fopen(path.c_str(), "ab");
+  if (!file_) return Status::runtime("cannot write " + path.string() + ": " + std::strerror(errno));
+  return Status::ok();
+}
+
+Status Manifest::create(const fs::path& dir, const nlohmann::json& fingerprint) {
+  dir_ = dir;
+  std::error_code ec;
+  fs::remove(dir / ".landmesh" / "manifest.jsonl", ec);
+  LANDMESH_RETURN_IF_ERROR(
+      writeFileAtomic(dir / ".landmesh" / "run.json", dir / ".landmesh" / "tmp", fingerprint.dump(2) + "\n"));
+  return openForAppend();
+}
+
+Status Manifest::resume(const fs::path& dir, const nlohmann::json& fingerprint, const TilePlan& plan,
+                        std::map<int64_t, TileResult>* finished) {
+  dir_ = dir;
+  finished->clear();
+  std::string text;
+  if (!readFile(dir / ".landmesh" / "run.json", &text).isOk()) return create(dir, fingerprint);
+  nlohmann::json previous = nlohmann::json::parse(text, nullptr, false);
+  if (previous.is_discarded() || previous != fingerprint) {
+    std::string what = "inputs or options";
+    if (!previous.is_discarded() && previous.is_object()) {
+      for (const auto& [key, value] : fingerprint.items()) {
+        if (!previous.contains(key) || previous[key] != value) {
+          what = key;
+          break;
+        }
+      }
+    }
+    return Status::badInput("--resume: " + dir.string() + " was made with other " + what +
+                            " (run without --resume to start again)");
+  }
+  std::ifstream in(dir / ".landmesh" / "manifest.jsonl");
+  std::string line;
+  std::string data;
+  while (std::getline(in, line)) {
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    TileResult r;
+    if (j.is_discarded() || !parseTileRecord(j, &r)) continue;  // a line cut short by a crash
+    if (r.key.row < 0 || r.key.col < 0 || r.key.row >= plan.Nh || r.key.col >= plan.Nw) continue;
+    bool intact = !r.files.empty();
+    for (const auto& [name, sum] : r.files) {
+      intact = intact && readFile(dir / "tiles" / name, &data).isOk() && checksum64(data) == sum;
+    }
+    if (intact) {
+      r.resumed = true;
+      (*finished)[plan.indexOf(r.key)] = r;
+    }
+  }
+  // Rewrite the manifest with the verified tiles only.
+  std::string rewritten;
+  for (const auto& [index, r] : *finished) rewritten += tileRecord(r).dump() + "\n";
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(dir / ".landmesh" / "manifest.jsonl", dir / ".landmesh" / "tmp", rewritten));
+  return openForAppend();
+}
+
+Status Manifest::append(const TileResult& r) {
+  std::lock_guard lock(mutex_);
+  if (!file_) return Status::runtime("manifest is not open");
+  const std::string line = tileRecord(r).dump() + "\n";
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+    return Status::runtime("cannot write " + (dir_ / ".landmesh" / "manifest.jsonl").string() + ": " +
+                           std::strerror(errno));
+  return Status::ok();
+}
+
+}  // namespace landmesh

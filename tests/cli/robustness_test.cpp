@@ -1,0 +1,225 @@
+// Nightly-run robustness: SIGKILL at random points then --resume gives the
+// bytes of an uninterrupted run and nothing incomplete ever has a final
+// name; a write failure is named, exits 1, and resumes; a corrupt input block
+// fails exactly the tiles that read it.
+#include <gdal_priv.h>
+#include <gdal_utils.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "landmesh/synth/town_generator.hpp"
+#include "landmesh/tiling/tile_plan.hpp"
+#include "test_support.hpp"
+
+namespace landmesh {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small synthetic town (DSM + ortho) shared by the tests of this file.
+const fs::path& townScene() {
+  static const fs::path dir = [] {
+    fs::path d = test::tempDir("robust_scene");
+    TownOptions o;
+    o.width = 900;
+    o.height = 700;
+    o.seed = 5;
+    o.holeFraction = 0.01;
+    EXPECT_TRUE(writeTownGeoTiffs(o, (d / "dsm.tif").string(), (d / "ortho.tif").string()).isOk());
+    return d;
+  }();
+  return dir;
+}
+
+std::string runArgs(const fs::path& out) {
+  const fs::path& s = townScene();
+  return "run --quiet --tile-size 128 --overlap 4 --dsm " + (s / "dsm.tif").string() + " --ortho " +
+         (s / "ortho.tif").string() + " --out " + out.string();
+}
+
+std::map<std::string, std::string> outputs(const fs::path& out) {
+  std::map<std::string, std::string> m;
+  for (auto& [name, bytes] : test::folderFiles(out, {"report.json", ".landmesh"})) m[name] = bytes;
+  return m;
+}
+
+const std::map<std::string, std::string>& reference() {
+  static const std::map<std::string, std::string> ref = [] {
+    fs::path out = test::tempDir("robust_reference");
+    auto r = test::runLandmesh(runArgs(out));
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return outputs(out);
+  }();
+  return ref;
+}
+
+// Starts landmesh with `args` (split on spaces) and returns its pid.
+pid_t spawn(const std::string& args) {
+  std::vector<std::string> parts{LANDMESH_BINARY};
+  std::stringstream in(args);
+  for (std::string a; in >> a;) parts.push_back(a);
+  pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& p : parts) argv.push_back(p.data());
+    argv.push_back(nullptr);
+    freopen("/dev/null", "w", stderr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
+  const auto& ref = reference();
+  ASSERT_GT(ref.size(), 40u);
+  // How long an uninterrupted run takes, to spread the kills over it.
+  fs::path timing = test::tempDir("robust_timing");
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(test::runLandmesh(runArgs(timing)).exitCode, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937 rng(2026);
+  int interrupted = 0;
+  for (int trial = 0; trial < 13; ++trial) {
+    fs::path out = test::tempDir("robust_kill_" + std::to_string(trial));
+    fs::remove_all(out);
+    const double delay = std::uniform_real_distribution<double>(0.02, 0.75)(rng) * seconds;
+    pid_t pid = spawn(runArgs(out));
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const bool killed = WIFSIGNALED(status);
+    interrupted += killed;
+    if (killed) {
+      EXPECT_FALSE(fs::exists(out / "report.json")) << "a killed run left a report that looks finished";
+    }
+    // Every file that has its final name is complete.
+    if (fs::exists(out / "tiles")) {
+      for (auto& [name, bytes] : outputs(out)) {
+        auto it = ref.find(name);
+        ASSERT_NE(it, ref.end()) << name << " is not an output name";
+        EXPECT_TRUE(it->second == bytes) << name << " has its final name but is incomplete (trial " << trial << ")";
+      }
+    }
+    auto resumed = test::runLandmesh(runArgs(out) + " --resume");
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+    auto got = outputs(out);
+    ASSERT_EQ(got.size(), ref.size()) << "trial " << trial;
+    for (auto& [name, bytes] : ref) EXPECT_TRUE(got[name] == bytes) << name << " differs after resume, trial " << trial;
+  }
+  EXPECT_GE(interrupted, 10) << "most kills should land while the run is going";
+}
+
+TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {
+  const auto& ref = reference();
+  fs::path out = test::tempDir("robust_resume_done");
+  ASSERT_EQ(test::runLandmesh(runArgs(out)).exitCode, 0);
+  const auto before = fs::last_write_time(out / "tiles" / "0_0.obj");
+  auto again = test::runLandmesh(runArgs(out) + " --resume");
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  EXPECT_EQ(fs::last_write_time(out / "tiles" / "0_0.obj"), before);
+  EXPECT_EQ(outputs(out), ref);
+  // A damaged tile is detected by its checksum and redone.
+  { std::ofstream(out / "tiles" / "2_3.obj", std::ios::app) << "# damaged\n"; }
+  ASSERT_EQ(test::runLandmesh(runArgs(out) + " --resume").exitCode, 0);
+  EXPECT_EQ(outputs(out), ref);
+  // Other options: refused, naming --resume.
+  auto other = test::runLandmesh(runArgs(out) + " --resume --max-error 0.3");
+  EXPECT_EQ(other.exitCode, 2);
+  EXPECT_NE(other.err.find("--resume"), std::string::npos) << other.err;
+}
+
+TEST(Robustness, WriteFailureIsNamedExitsOneAndResumes) {
+  const auto& ref = reference();
+  fs::path out = test::tempDir("robust_ulimit");
+  // 48 KB file size limit: the larger tiles cannot be written.
+  const std::string cmd = "bash -c 'ulimit -f 48; " + std::string(LANDMESH_BINARY) + " " + runArgs(out) + "' 2>" +
+                          (out.parent_path() / "ulimit_err.txt").string();
+  const int raw = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 1);
+  const std::string err = test::readText(out.parent_path() / "ulimit_err.txt");
+  EXPECT_NE(err.find("tile "), std::string::npos) << err;
+  EXPECT_NE(err.find("cannot write"), std::string::npos) << err;
+  EXPECT_NE(err.find("File too large"), std::string::npos) << err;
+  auto resumed = test::runLandmesh(runArgs(out) + " --resume");
+  ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+  EXPECT_EQ(outputs(out), ref);
+}
+
+TEST(Robustness, TruncatedInputBlockFailsExactlyTheTilesThatReadIt) {
+  GDALAllRegister();
+  fs::path dir = test::tempDir("robust_corrupt");
+  const std::string src = (townScene() / "dsm.tif").string();
+  const std::string dsm = (dir / "dsm_deflate.tif").string();
+  {
+    std::vector<std::string> args = {"-co", "TILED=YES", "-co", "BLOCKXSIZE=128", "-co", "BLOCKYSIZE=128",
+                                     "-co", "COMPRESS=DEFLATE"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    GDALTranslateOptions* o = GDALTranslateOptionsNew(argv.data(), nullptr);
+    GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
+    GDALClose(GDALTranslate(dsm.c_str(), in, o, nullptr));
+    GDALClose(in);
+    GDALTranslateOptionsFree(o);
+  }
+  // Truncate the file in the middle of block (column 3, last row): that block
+  // and every block stored after it can no longer be read.
+  GDALDataset* ds = GDALDataset::Open(dsm.c_str(), GDAL_OF_RASTER);
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  int nbx = 0, nby = 0, bw = 0, bh = 0;
+  band->GetBlockSize(&bw, &bh);
+  nbx = (ds->GetRasterXSize() + bw - 1) / bw;
+  nby = (ds->GetRasterYSize() + bh - 1) / bh;
+  auto blockItem = [&](const char* what, int x, int y) {
+    const char* v = band->GetMetadataItem((std::string(what) + std::to_string(x) + "_" + std::to_string(y)).c_str(), "TIFF");
+    return v ? std::stol(v) : -1L;
+  };
+  const long cut = blockItem("BLOCK_OFFSET_", 3, nby - 1) + blockItem("BLOCK_SIZE_", 3, nby - 1) / 2;
+  ASSERT_GT(cut, 0);
+  std::vector<std::pair<int, int>> damaged;
+  for (int y = 0; y < nby; ++y)
+    for (int x = 0; x < nbx; ++x)
+      if (blockItem("BLOCK_OFFSET_", x, y) + blockItem("BLOCK_SIZE_", x, y) > cut) damaged.emplace_back(x, y);
+  GDALClose(ds);
+  ASSERT_FALSE(damaged.empty());
+  fs::resize_file(dsm, static_cast<std::uintmax_t>(cut));
+  fs::path out = dir / "out";
+  auto r = test::runLandmesh("run --quiet --tile-size 128 --overlap 4 --dsm " + dsm + " --out " + out.string());
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("dsm_deflate.tif"), std::string::npos) << r.err;
+  // The tiles whose meshed window overlaps that block, and only them, failed.
+  TilePlan plan;
+  ASSERT_TRUE(makeTilePlan(900, 700, {128, 4, 1}, &plan).isOk());
+  std::set<std::string> expected;
+  for (int64_t i = 0; i < plan.tileCount(); ++i) {
+    const PixelRect w = plan.toOriginal(plan.meshWindow(plan.keyOf(i)));
+    for (auto [x, y] : damaged)
+      if (w.x0 < (x + 1) * bw && w.x1 > x * bw && w.y0 < (y + 1) * bh && w.y1 > y * bh) expected.insert(plan.keyOf(i).name());
+  }
+  ASSERT_FALSE(expected.empty());
+  EXPECT_LT(expected.size(), static_cast<std::size_t>(plan.tileCount()));
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  std::set<std::string> failed;
+  for (auto& f : report["tiles"]["failed"]) {
+    failed.insert(f["tile"].get<std::string>());
+    EXPECT_NE(f["reason"].get<std::string>().find("dsm_deflate.tif"), std::string::npos) << f.dump();
+    EXPECT_NE(f["reason"].get<std::string>().find("tile " + f["tile"].get<std::string>()), std::string::npos);
+  }
+  EXPECT_EQ(failed, expected);
+  for (const auto& name : expected) EXPECT_FALSE(fs::exists(out / "tiles" / (name + ".obj"))) << name;
+  EXPECT_TRUE(fs::exists(out / "tiles" / "0_0.obj"));
+}
+
+}  // namespace
+}  // namespace landmesh
