@@ -150,6 +150,11 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   text.origin[0] = ctx.origin[0];
   text.origin[1] = ctx.origin[1];
   text.origin[2] = ctx.origin[2];
+  // Writes one file of the tile atomically and records its checksum.
+  auto put = [&](const std::string& name, std::string_view data) {
+    r.files.emplace_back(name, checksum64(data));
+    return writeFileAtomic(ctx.tilesDir / name, ctx.tmpDir, data);
+  };
   std::vector<Uv> uv;
   std::vector<uint8_t> jpeg;
   if (ctx.ortho && reader) {
@@ -160,8 +165,7 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
     if (st.isOk()) st = encodeJpeg(rgb.data(), w, h, ctx.config.jpegQuality, &jpeg);
     if (st.isOk()) {
       text.textureFile = text.name + ".jpg";
-      st = writeFileAtomic(ctx.tilesDir / text.textureFile, ctx.tmpDir,
-                           std::string_view(reinterpret_cast<const char*>(jpeg.data()), jpeg.size()));
+      st = put(text.textureFile, std::string_view(reinterpret_cast<const char*>(jpeg.data()), jpeg.size()));
     }
     if (!st.isOk()) {
       fail(r, st);
@@ -172,15 +176,11 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   StageTimer timer(r.seconds.write);
   Status st;
   if (ctx.config.formats.obj) {
-    st = writeFileAtomic(ctx.tilesDir / (text.name + ".mtl"), ctx.tmpDir, formatMtl(text));
-    if (st.isOk()) st = writeFileAtomic(ctx.tilesDir / (text.name + ".obj"), ctx.tmpDir, formatObj(mesh, uv, text));
+    st = put(text.name + ".mtl", formatMtl(text));
+    if (st.isOk()) st = put(text.name + ".obj", formatObj(mesh, uv, text));
   }
-  if (st.isOk() && ctx.config.formats.vrml) {
-    st = writeFileAtomic(ctx.tilesDir / (text.name + ".wrl"), ctx.tmpDir, formatVrmlTile(mesh, uv, text));
-  }
-  if (st.isOk() && ctx.config.formats.glb) {
-    st = writeFileAtomic(ctx.tilesDir / (text.name + ".glb"), ctx.tmpDir, formatGlb(mesh, uv, &jpeg, text, GlbOptions()));
-  }
+  if (st.isOk() && ctx.config.formats.vrml) st = put(text.name + ".wrl", formatVrmlTile(mesh, uv, text));
+  if (st.isOk() && ctx.config.formats.glb) st = put(text.name + ".glb", formatGlb(mesh, uv, &jpeg, text, GlbOptions()));
   if (!st.isOk()) fail(r, st);
   return result;
 }
