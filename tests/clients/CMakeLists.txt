@@ -1,6 +1,7 @@
 # Real third-party clients open real landmesh runs (label `clients`):
-# Khronos glTF-Validator on the .glb tiles, three.js VRMLLoader on the .wrl
-# tiles and scene.wrl, view3dscene rendering scene.wrl under Xvfb, assimp on
+# Khronos glTF-Validator on the .glb tiles and their quantized / meshopt
+# variants, glTF-Transform vs three.js VRMLLoader (each glb agrees with its
+# wrl), three.js VRMLLoader on the .wrl tiles and scene.wrl, view3dscene rendering scene.wrl under Xvfb, assimp on
 # the OBJ tiles. install_clients.sh installs them (Debian + npm packages)
 # into $LANDMESH_CLIENTS (default /tmp/landmesh-clients); a test is SKIPPED
 # (exit 77, reason printed) only when they cannot be installed here, and
@@ -13,6 +14,9 @@ if(NOT LANDMESH_BASH)
   return()
 endif()
 set(_here ${CMAKE_CURRENT_SOURCE_DIR})
+# Writes the quantized / meshopt glb variants of a run's tiles (landmesh run writes plain glb).
+add_executable(landmesh_glb_variants glb_variants.cpp)
+target_link_libraries(landmesh_glb_variants PRIVATE landmesh_lib)
 set(_outputs ${CMAKE_CURRENT_BINARY_DIR}/outputs)
 
 add_test(NAME clients.install COMMAND ${LANDMESH_BASH} ${_here}/install_clients.sh)
@@ -22,9 +26,10 @@ set_tests_properties(clients.install PROPERTIES LABELS clients FIXTURES_SETUP la
 # One landmesh run per scene, then each client on it.
 function(landmesh_client_checks name)
   add_test(NAME clients.${name}.run
-           COMMAND ${LANDMESH_BASH} ${_here}/make_outputs.sh $<TARGET_FILE:landmesh> ${_outputs}/${name} ${ARGN})
+           COMMAND ${LANDMESH_BASH} ${_here}/make_outputs.sh --variants $<TARGET_FILE:landmesh_glb_variants>
+                   $<TARGET_FILE:landmesh> ${_outputs}/${name} ${ARGN})
   set_tests_properties(clients.${name}.run PROPERTIES LABELS clients FIXTURES_SETUP landmesh_run_${name} TIMEOUT 600)
-  foreach(client gltf vrml view3dscene assimp)
+  foreach(client gltf glb-vs-vrml vrml view3dscene assimp)
     add_test(NAME clients.${name}.${client}
              COMMAND ${LANDMESH_BASH} ${_here}/check_outputs.sh --client ${client} ${_outputs}/${name})
     set_tests_properties(clients.${name}.${client} PROPERTIES LABELS clients SKIP_RETURN_CODE 77 TIMEOUT 600

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Opens a landmesh output folder with real third-party clients.
-# Usage: check_outputs.sh [--client gltf|vrml|view3dscene|assimp|all] OUTDIR
-#   gltf         Khronos glTF-Validator on every tiles/*.glb
+# Usage: check_outputs.sh [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR
+#   gltf         Khronos glTF-Validator on every tiles/*.glb and variants/*.glb
+#                (meshopt ones also decoded and validated again)
+#   glb-vs-vrml  each glb (glTF-Transform) agrees with its tile's wrl (three.js):
+#                positions within 1 mm, v flipped, all triangles facing up
 #   vrml         three.js VRMLLoader on every tiles/*.wrl and on scene.wrl
 #                (its Inlines resolved, textures loaded)
 #   view3dscene  Castle Game Engine's view3dscene renders scene.wrl under Xvfb
@@ -20,8 +23,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 client=all
 if [ "${1:-}" = --client ]; then client=${2:-}; shift 2; fi
 out=${1:-}
-case "$client" in gltf|vrml|view3dscene|assimp|all) ;; *) echo "check_outputs: unknown client '$client'" >&2; exit 2;; esac
-[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--client gltf|vrml|view3dscene|assimp|all] OUTDIR" >&2; exit 2; }
+case "$client" in gltf|glb-vs-vrml|vrml|view3dscene|assimp|all) ;; *) echo "check_outputs: unknown client '$client'" >&2; exit 2;; esac
+[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR" >&2; exit 2; }
 [ -d "$out/tiles" ] || { echo "check_outputs: $out/tiles does not exist (did the landmesh run fail?)" >&2; exit 1; }
 out=$(cd "$out" && pwd)
 dest="${LANDMESH_CLIENTS:-/tmp/landmesh-clients}"
@@ -36,10 +39,17 @@ rc=0
 fail() { echo "  PROBLEM: $*"; rc=1; }
 
 check_gltf() {
-  local glbs=("$out"/tiles/*.glb)
+  local glbs=("$out"/tiles/*.glb) variants=("$out"/variants/*.glb)
   [ ${#glbs[@]} -gt 0 ] || { fail "no tiles/*.glb in $out (run with --formats ...,glb)"; return; }
-  echo "== glTF-Validator: ${#glbs[@]} glb files"
-  (cd "$dest" && node gltf_check.mjs "${glbs[@]}") || rc=1
+  echo "== glTF-Validator: ${#glbs[@]} glb tiles, ${#variants[@]} variants"
+  (cd "$dest" && node gltf_check.mjs "${glbs[@]}" "${variants[@]}") || rc=1
+}
+
+check_glb_vs_vrml() {
+  local glbs=("$out"/tiles/*.glb) variants=("$out"/variants/*.glb)
+  [ ${#glbs[@]} -gt 0 ] || { fail "no tiles/*.glb in $out (run with --formats ...,glb)"; return; }
+  echo "== glTF-Transform vs three.js VRMLLoader: ${#glbs[@]} glb tiles, ${#variants[@]} variants"
+  (cd "$dest" && node glb_vs_vrml.mjs "${glbs[@]}" "${variants[@]}") || rc=1
 }
 
 check_vrml() {
@@ -121,10 +131,11 @@ check_assimp() {
 
 case "$client" in
   gltf) check_gltf ;;
+  glb-vs-vrml) check_glb_vs_vrml ;;
   vrml) check_vrml ;;
   view3dscene) check_view3dscene ;;
   assimp) check_assimp ;;
-  all) check_gltf; check_vrml; check_view3dscene; check_assimp ;;
+  all) check_gltf; check_glb_vs_vrml; check_vrml; check_view3dscene; check_assimp ;;
 esac
 [ $rc -eq 0 ] && echo "check_outputs: $client: PASS ($out)" || echo "check_outputs: $client: FAIL ($out)"
 exit $rc

@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Makes a fresh landmesh output folder for the client checks.
-# Usage: make_outputs.sh LANDMESH OUTDIR synth WIDTH HEIGHT [RUN OPTIONS...]
-#        make_outputs.sh LANDMESH OUTDIR data DSM [ORTHO|-] [RUN OPTIONS...]
+# Usage: make_outputs.sh [--variants TOOL] LANDMESH OUTDIR synth WIDTH HEIGHT [RUN OPTIONS...]
+#        make_outputs.sh [--variants TOOL] LANDMESH OUTDIR data DSM [ORTHO|-] [RUN OPTIONS...]
 # `synth` first writes a synthetic town (landmesh synth) into OUTDIR-input.
 # Runs `landmesh run --formats vrml,obj,glb` into OUTDIR (removed first).
+# --variants TOOL: then TOOL OUTDIR writes OUTDIR/variants/*.glb (quantized,
+# meshopt: landmesh_glb_variants).
 # Exit status: landmesh's (0 done), 2 on bad usage.
 set -euo pipefail
+variants=""
+if [ "${1:-}" = --variants ]; then variants=$2; shift 2; fi
 [ $# -ge 4 ] || { echo "usage: make_outputs.sh LANDMESH OUTDIR synth W H | data DSM [ORTHO|-] [RUN OPTIONS...]" >&2; exit 2; }
 bin=$1 out=$2 kind=$3
 shift 3
@@ -24,3 +28,4 @@ esac
 t0=$(date +%s.%N)
 "$bin" run --quiet "${inputs[@]}" --out "$out" --formats vrml,obj,glb "$@"
 echo "make_outputs: $out ($(ls "$out/tiles" | wc -l) files in tiles/, $(echo "$(date +%s.%N) - $t0" | bc) s)"
+[ -z "$variants" ] || "$variants" "$out"
