@@ -81,6 +81,9 @@ int main(int argc, char** argv) {
   runCmd->add_option("--dense-tiles", run.denseTiles,
                      "Tiles in the dense stages at once (0 = 2 x threads); bounds memory")
       ->capture_default_str();
+  runCmd->add_option("--park-mb", run.parkMb,
+                     "MB of compressed tiles kept in memory while they wait for neighbours; more spill to DIR/.landmesh")
+      ->capture_default_str();
   runCmd->add_option("--jpeg-quality", run.jpegQuality, "JPEG quality of the texture tiles (1..100)")
       ->capture_default_str();
   runCmd->add_flag("--resume", run.resume,
@@ -145,6 +148,7 @@ int main(int argc, char** argv) {
     if (run.jpegQuality < 1 || run.jpegQuality > 100)
       return report(landmesh::Status::badInput("--jpeg-quality must be in 1..100"));
     if (run.threads < 0) return report(landmesh::Status::badInput("--threads must be >= 0"));
+    if (run.parkMb < 0) return report(landmesh::Status::badInput("--park-mb must be >= 0"));
     if (run.denseTiles < 0) return report(landmesh::Status::badInput("--dense-tiles must be >= 0"));
     if (run.simplifyOptions.colorWeight < 0) return report(landmesh::Status::badInput("--color-weight must be >= 0"));
     if (!(run.stitchOptions.epsilon >= 0)) return report(landmesh::Status::badInput("--stitch-epsilon must be >= 0"));

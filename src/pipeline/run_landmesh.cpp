@@ -189,7 +189,23 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     } catch (const std::exception& e) {
       totals.fatal(Status::runtime(std::string("seam merge: ") + e.what()));
     }
-    totals.noteWaiting(board.waiting());
+    // Keep the waiting tiles' packed bytes under the budget: spill the ones
+    // that will wait longest to temporary files.
+    std::size_t held = 0;
+    board.forEachHeldNewestFirst([&](ParkedTile& t) { held += t.heldBytes(); });
+    const std::size_t budget = static_cast<std::size_t>(config.parkMb) << 20;
+    board.forEachHeldNewestFirst([&](ParkedTile& t) {
+      if (held <= budget || t.heldBytes() == 0) return;
+      const std::size_t bytes = t.heldBytes();
+      Status s = t.spill((ctx.tmpDir / ("spill_" + t.result.key.name() + ".bin")).string());
+      if (!s.isOk()) {
+        t.result.status = s.withContext("tile " + t.result.key.name());
+        return;
+      }
+      held -= bytes;
+      totals.noteSpilled();
+    });
+    totals.noteWaiting(board.waiting(), held);
     for (WritePtr& job : ready) std::get<0>(ports).try_put(std::move(job));
   });
   flow::function_node<WritePtr, ResultPtr> write(g, flow::unlimited, [&](WritePtr job) {

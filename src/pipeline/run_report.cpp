@@ -19,9 +19,15 @@ void RunTotals::add(const TileResult& r) {
   results_[i] = r;
 }
 
-void RunTotals::noteWaiting(std::size_t waiting) {
+void RunTotals::noteWaiting(std::size_t waiting, std::size_t heldBytes) {
   std::lock_guard lock(mutex_);
   maxWaiting_ = std::max(maxWaiting_, waiting);
+  maxHeldBytes_ = std::max(maxHeldBytes_, heldBytes);
+}
+
+void RunTotals::noteSpilled() {
+  std::lock_guard lock(mutex_);
+  ++spilled_;
 }
 
 void RunTotals::fatal(const Status& s) {
@@ -112,7 +118,8 @@ nlohmann::json RunTotals::tilesJson(nlohmann::json* report) const {
     list.push_back(std::move(t));
   }
   (*report)["tiles"] = {{"count", plan_.tileCount()}, {"done", done_ - static_cast<int64_t>(failed.size())},
-                        {"failed", failed}, {"max_waiting_for_neighbours", maxWaiting_}};
+                        {"failed", failed}, {"max_waiting_for_neighbours", maxWaiting_},
+                        {"max_waiting_mb", static_cast<double>(maxHeldBytes_) / (1 << 20)}, {"spilled", spilled_}};
   (*report)["triangles_in"] = in;
   (*report)["triangles_out"] = out;
   (*report)["reduction"] = in > 0 ? 1.0 - static_cast<double>(out) / static_cast<double>(in) : 0.0;

@@ -20,7 +20,8 @@ class RunTotals {
  public:
   explicit RunTotals(const TilePlan& plan) : plan_(plan), results_(static_cast<std::size_t>(plan.tileCount())) {}
   void add(const TileResult& r);
-  void noteWaiting(std::size_t waiting);
+  void noteWaiting(std::size_t waiting, std::size_t heldBytes);
+  void noteSpilled();
   void fatal(const Status& s);
 
   int64_t done() const;
@@ -41,6 +42,8 @@ class RunTotals {
   std::vector<bool> present_ = std::vector<bool>(results_.size(), false);
   int64_t done_ = 0;
   std::size_t maxWaiting_ = 0;
+  std::size_t maxHeldBytes_ = 0;
+  int64_t spilled_ = 0;
   Status fatal_;
 };
 

@@ -1,8 +1,40 @@
 #include "landmesh/pipeline/seam_board.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <filesystem>
 
 namespace landmesh {
+
+Status ParkedTile::spill(const std::string& path) {
+  const uint64_t meshBytes = packedMesh.size();
+  std::string data(reinterpret_cast<const char*>(&meshBytes), sizeof meshBytes);
+  data.append(reinterpret_cast<const char*>(packedMesh.data()), packedMesh.size());
+  data.append(reinterpret_cast<const char*>(packedGrid.data()), packedGrid.size());
+  const std::filesystem::path p(path);
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(p, p.parent_path(), data));
+  std::vector<uint8_t>().swap(packedMesh);
+  std::vector<uint8_t>().swap(packedGrid);
+  spillPath = path;
+  return Status::ok();
+}
+
+Status ParkedTile::unspill() {
+  if (spillPath.empty()) return Status::ok();
+  std::string data;
+  LANDMESH_RETURN_IF_ERROR(readFile(spillPath, &data));
+  uint64_t meshBytes = 0;
+  if (data.size() < sizeof meshBytes) return Status::runtime(spillPath + ": spilled tile is truncated");
+  std::memcpy(&meshBytes, data.data(), sizeof meshBytes);
+  if (data.size() < sizeof meshBytes + meshBytes) return Status::runtime(spillPath + ": spilled tile is truncated");
+  const auto* p = reinterpret_cast<const uint8_t*>(data.data()) + sizeof meshBytes;
+  packedMesh.assign(p, p + meshBytes);
+  packedGrid.assign(p + meshBytes, reinterpret_cast<const uint8_t*>(data.data()) + data.size());
+  std::error_code ec;
+  std::filesystem::remove(spillPath, ec);
+  spillPath.clear();
+  return Status::ok();
+}
 
 bool SeamBoard::hasNeighbour(TileKey k, Side side) const {
   switch (side) {

@@ -108,7 +108,8 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
 Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error) {
   const TileKey k = job.tile->result.key;
   HeightGrid grid;
-  Status st = unpackMesh(job.tile->packedMesh, mesh);
+  Status st = job.tile->unspill();
+  if (st.isOk()) st = unpackMesh(job.tile->packedMesh, mesh);
   if (st.isOk()) st = unpackGrid(job.tile->packedGrid, &grid);
   std::vector<uint8_t>().swap(job.tile->packedMesh);
   std::vector<uint8_t>().swap(job.tile->packedGrid);

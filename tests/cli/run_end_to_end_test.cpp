@@ -111,13 +111,21 @@ TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCount) {
   const std::string common = "run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho;
   ASSERT_EQ(test::runLandmesh(common + " --threads 1 --out " + one.string()).exitCode, 0);
   ASSERT_EQ(test::runLandmesh(common + " --threads 2 --dense-tiles 1 --out " + two.string()).exitCode, 0);
+  // Spilling every waiting tile to disk changes nothing either.
+  auto spill = test::tempDir("threads_spill");
+  ASSERT_EQ(test::runLandmesh(common + " --threads 2 --park-mb 0 --out " + spill.string()).exitCode, 0);
+  auto report = nlohmann::json::parse(test::readText(spill / "report.json"));
+  EXPECT_GT(report["tiles"]["spilled"].get<int64_t>(), 0);
+  EXPECT_TRUE(std::filesystem::is_empty(spill / ".landmesh" / "tmp"));
   auto a = test::folderFiles(one, {"report.json", ".landmesh"});
-  auto b = test::folderFiles(two, {"report.json", ".landmesh"});
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_GT(a.size(), 8u * 4u);
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].first, b[i].first);
-    EXPECT_TRUE(a[i].second == b[i].second) << a[i].first << " differs";
+  for (const auto& other : {two, spill}) {
+    auto b = test::folderFiles(other, {"report.json", ".landmesh"});
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 8u * 4u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].first, b[i].first);
+      EXPECT_TRUE(a[i].second == b[i].second) << a[i].first << " differs in " << other;
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 // any arrival order. Not thread safe: the graph runs it in a serial node.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <unordered_map>
 #include <unordered_set>
@@ -28,6 +29,16 @@ class SeamBoard {
   // it and none of its neighbours needs it (--resume): its seams count as
   // settled without stitching. Call before any add().
   void markAbsent(TileKey k) { absent_.insert(plan_.indexOf(k)); }
+
+  // Calls f(ParkedTile&) for every tile held now, highest tile index first
+  // (the ones that will wait longest).
+  template <class F>
+  void forEachHeldNewestFirst(F&& f) {
+    std::vector<int64_t> order;
+    for (auto& [index, entry] : tiles_) order.push_back(index);
+    std::sort(order.rbegin(), order.rend());
+    for (int64_t index : order) f(*tiles_.at(index).tile);
+  }
 
   // Tiles held now, and the most ever held at once.
   std::size_t waiting() const { return tiles_.size(); }

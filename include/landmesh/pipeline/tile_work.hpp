@@ -13,6 +13,7 @@
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
 #include "landmesh/core/status.hpp"
+#include "landmesh/io/atomic_file.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
@@ -57,6 +58,15 @@ struct ParkedTile {
   TileResult result;
   std::vector<uint8_t> packedMesh;
   std::vector<uint8_t> packedGrid;  // the window's heights, to restore the error bound after stitching
+  // Set when the packed bytes were spilled to this file (long wait, memory
+  // budget reached); the vectors above are then empty.
+  std::string spillPath;
+
+  std::size_t heldBytes() const { return packedMesh.size() + packedGrid.size(); }
+  // Moves the packed bytes to `path` (kRuntime naming it on failure).
+  Status spill(const std::string& path);
+  // Brings spilled bytes back and removes the file (no-op if not spilled).
+  Status unspill();
   std::array<std::vector<SeamPoint>, 4> sides;  // by Side; empty when no neighbour
 };
 
