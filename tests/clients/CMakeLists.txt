@@ -31,7 +31,7 @@ function(landmesh_client_checks name)
   set_tests_properties(clients.${name}.run PROPERTIES LABELS clients FIXTURES_SETUP landmesh_run_${name} TIMEOUT 600)
   foreach(client gltf glb-vs-vrml vrml view3dscene assimp)
     add_test(NAME clients.${name}.${client}
-             COMMAND ${LANDMESH_BASH} ${_here}/check_outputs.sh --client ${client} ${_outputs}/${name})
+             COMMAND ${LANDMESH_BASH} ${_here}/check_outputs.sh --no-install --client ${client} ${_outputs}/${name})
     set_tests_properties(clients.${name}.${client} PROPERTIES LABELS clients SKIP_RETURN_CODE 77 TIMEOUT 600
                          FIXTURES_REQUIRED "landmesh_clients;landmesh_run_${name}")
   endforeach()

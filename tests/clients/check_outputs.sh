@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Opens a landmesh output folder with real third-party clients.
-# Usage: check_outputs.sh [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR
+# Usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR
 #   gltf         Khronos glTF-Validator on every tiles/*.glb and variants/*.glb
 #                (meshopt ones also decoded and validated again)
 #   glb-vs-vrml  each glb (glTF-Transform) agrees with its tile's wrl (three.js):
@@ -14,24 +14,27 @@
 #                ValidateDataStructure step: no error or warning, faces,
 #                textures present
 # The clients are installed first by install_clients.sh (fast when present)
-# into $LANDMESH_CLIENTS (default /tmp/landmesh-clients).
+# into $LANDMESH_CLIENTS (default /tmp/landmesh-clients); with --no-install
+# (CTest, where the clients.install fixture did it) they must be there.
 # Exit status: 0 all pass; 1 a client reported a problem, or the folder lacks
 # the files to check; 77 the clients cannot be installed here (reason
 # printed; CTest reports SKIP); 2 bad usage.
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 client=all
+install=(bash "$here/install_clients.sh")
+if [ "${1:-}" = --no-install ]; then install+=(--check); shift; fi
 if [ "${1:-}" = --client ]; then client=${2:-}; shift 2; fi
 out=${1:-}
 case "$client" in gltf|glb-vs-vrml|vrml|view3dscene|assimp|all) ;; *) echo "check_outputs: unknown client '$client'" >&2; exit 2;; esac
-[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR" >&2; exit 2; }
+[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR" >&2; exit 2; }
 [ -d "$out/tiles" ] || { echo "check_outputs: $out/tiles does not exist (did the landmesh run fail?)" >&2; exit 1; }
 out=$(cd "$out" && pwd)
 dest="${LANDMESH_CLIENTS:-/tmp/landmesh-clients}"
 
-bash "$here/install_clients.sh" "$dest"
+"${install[@]}" "$dest"
 st=$?
-if [ $st -eq 77 ]; then echo "SKIP: $(cat "$dest/unavailable.txt" 2>/dev/null || echo 'clients unavailable')"; exit 77; fi
+if [ $st -eq 77 ]; then echo "SKIP: the clients are not available here (reason above)"; exit 77; fi
 [ $st -eq 0 ] || { echo "check_outputs: install_clients.sh failed (status $st)" >&2; exit 1; }
 cp "$here"/*.mjs "$dest"/ || exit 1
 shopt -s nullglob

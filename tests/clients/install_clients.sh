@@ -4,8 +4,10 @@
 # packages (Khronos glTF-Validator, three.js, glTF-Transform + meshoptimizer
 # to decode EXT_meshopt_compression) into DEST.
 #
-# Usage: install_clients.sh [DEST]   (DEST default: $LANDMESH_CLIENTS or
-#                                     /tmp/landmesh-clients)
+# Usage: install_clients.sh [--check] [DEST]   (DEST default: $LANDMESH_CLIENTS
+#                                               or /tmp/landmesh-clients)
+# --check: install nothing, only say whether the clients are ready (0) or
+# not (77, with the reason of the last failed install).
 # Idempotent: when everything is there it returns in well under a second.
 # Time bounded: apt-get and npm each get LANDMESH_CLIENTS_TIMEOUT seconds
 # (default 420). Needs root (or password-less sudo) only when a Debian
@@ -16,6 +18,8 @@
 # is printed and kept in DEST/unavailable.txt, tests then report SKIP);
 # 1 something else went wrong (the failing command and its log tail are printed).
 set -uo pipefail
+check_only=0
+if [ "${1:-}" = --check ]; then check_only=1; shift; fi
 dest="${1:-${LANDMESH_CLIENTS:-/tmp/landmesh-clients}}"
 limit="${LANDMESH_CLIENTS_TIMEOUT:-420}"
 apt_packages=(xvfb xauth view3dscene assimp-utils imagemagick)
@@ -42,6 +46,11 @@ if [ -f "$dest/installed.txt" ] && [ "$(cat "$dest/installed.txt")" = "$stamp_te
    [ -z "$(missing_apt)" ] && [ -d "$dest/node_modules/gltf-validator" ]; then
   rm -f "$dest/unavailable.txt"
   exit 0
+fi
+if [ $check_only = 1 ]; then
+  echo "install_clients: clients unavailable: $(cat "$dest/unavailable.txt" 2>/dev/null | sed 's/^install_clients: clients unavailable: //' ||
+    echo "not installed in $dest (run tests/clients/install_clients.sh)")" >&2
+  exit 77
 fi
 
 # One installer at a time (CTest may start several client tests at once).
