@@ -13,7 +13,11 @@
 //
 // Usage: simplify_bench [--ratio F] [--max-error M] [--town-size N]
 //                       [--data DIR] [--wireframe OUT.ppm] [--wireframe-scale S]
-//                       [--repeat K]
+//                       [--repeat K] [--only SUBSTR] [--methods LIST]
+// --only keeps the inputs whose name contains SUBSTR; --methods is a comma
+// list of ratio,plain,meshopt,maxerror (default: all). Seconds are the best
+// wall time of K runs; "cpu s" is the best thread CPU time (the machine is
+// shared: CPU time is the steadier measure, Mpx/s/core is computed from it).
 // --wireframe writes the town tile's landmesh result (max-error mode) as a
 // wireframe over a hillshade, binary PPM, S image pixels per grid pixel
 // (default 2; scripts/render_simplify_wireframe.sh turns it into a PNG).
@@ -22,6 +26,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -122,7 +127,7 @@ TileMesh meshoptSimplify(const TileMesh& in, double ratio) {
 struct Row {
   std::string input, method;
   int64_t pixels = 0, trisIn = 0, trisOut = 0, flipped = 0;
-  double rmse = 0, maxErr = 0, seconds = 0;
+  double rmse = 0, maxErr = 0, seconds = 0, cpuSeconds = 0;
   double peakMb = 0;  // growth of the process's peak RSS during the first run (0 when the peak was already higher)
 };
 
@@ -148,17 +153,25 @@ int64_t countFlipped(const TileMesh& m) {
   return f;
 }
 
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 template <class F>
 Row runOne(const Input& in, const std::string& method, int repeat, F&& simplify) {
   const TileMesh grid = buildGridMesh(in.grid);
   TileMesh out;
-  double best = 1e30, peakMb = 0;
+  double best = 1e30, bestCpu = 1e30, peakMb = 0;
   for (int r = 0; r < repeat; ++r) {
     TileMesh copy = grid;
     resetPeakRss();
     const double before = procStatusMb("VmRSS:");
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = threadCpuSeconds();
     out = simplify(in.grid, std::move(copy));
+    bestCpu = std::min(bestCpu, threadCpuSeconds() - c0);
     if (r == 0) peakMb = std::max(0.0, procStatusMb("VmHWM:") - before);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
@@ -174,6 +187,7 @@ Row runOne(const Input& in, const std::string& method, int repeat, F&& simplify)
   row.rmse = e.rmse;
   row.maxErr = e.max;
   row.seconds = best;
+  row.cpuSeconds = bestCpu;
   row.peakMb = peakMb;
   return row;
 }
@@ -228,7 +242,7 @@ int main(int argc, char** argv) {
   double ratio = 0.005, maxError = 0.5;
   int townSize = 512, repeat = 3;
   std::string data = std::filesystem::path(LANDMESH_SOURCE_DIR) / ".." / "shared" / "data";
-  std::string wireframe;
+  std::string wireframe, only, methods = "ratio,plain,meshopt,maxerror";
   int wireframeScale = 2;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -243,12 +257,16 @@ int main(int argc, char** argv) {
     else if (arg == "--wireframe") wireframe = next();
     else if (arg == "--wireframe-scale") wireframeScale = std::max(1, std::stoi(next()));
     else if (arg == "--repeat") repeat = std::max(1, std::stoi(next()));
+    else if (arg == "--only") only = next();
+    else if (arg == "--methods") methods = next();
     else { std::fprintf(stderr, "simplify_bench: unknown option %s\n", arg.c_str()); return 2; }
   }
   GDALAllRegister();
   std::vector<Input> inputs;
-  inputs.push_back({"town " + std::to_string(townSize) + "^2 0.2m", townTile(townSize)});
+  const std::string townName = "town " + std::to_string(townSize) + "^2 0.2m";
+  if (townName.find(only) != std::string::npos) inputs.push_back({townName, townTile(townSize)});
   for (const char* dir : {"ign-bresse-village", "ign-montpellier-centre"}) {
+    if (std::string(dir).find(only) == std::string::npos) continue;
     const std::filesystem::path d = std::filesystem::path(data) / dir;
     if (!std::filesystem::exists(d / "dsm_050cm_holes.tif")) continue;
     Input in{dir, {}};
@@ -259,32 +277,54 @@ int main(int argc, char** argv) {
 
   std::vector<Row> rows;
   char label[64];
+  auto wanted = [&](const char* m) { return ("," + methods + ",").find("," + std::string(m) + ",") != std::string::npos; };
   for (const Input& in : inputs) {
     SimplifyOptions improved;
     improved.ratio = ratio;
     std::snprintf(label, sizeof label, "landmesh ratio %.3g", ratio);
-    rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), improved); }));
+    if (wanted("ratio"))
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), improved); }));
     SimplifyOptions plain = improved;
     plain.method = SimplifyMethod::kPlainHeap;
-    rows.push_back(runOne(in, "plain heap QEM", repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), plain); }));
-    rows.push_back(runOne(in, "meshopt_simplify", repeat, [&](const HeightGrid&, TileMesh m) { return meshoptSimplify(m, ratio); }));
+    if (wanted("plain"))
+      rows.push_back(runOne(in, "plain heap QEM", repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), plain); }));
+    if (wanted("meshopt"))
+      rows.push_back(runOne(in, "meshopt_simplify", repeat, [&](const HeightGrid&, TileMesh m) { return meshoptSimplify(m, ratio); }));
     SimplifyOptions bounded;
     bounded.maxError = maxError;
     std::snprintf(label, sizeof label, "landmesh max-error %.3g", maxError);
-    rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), bounded); }));
+    if (wanted("maxerror"))
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), bounded); }));
   }
 
-  std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %10s %8s\n", "input", "method", "tris in", "tris out", "RMSE m",
-              "max m", "flipped", "seconds", "Mpx/s/core", "peak MB");
+  std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %8s %10s %8s\n", "input", "method", "tris in", "tris out", "RMSE m",
+              "max m", "flipped", "seconds", "cpu s", "Mpx/s/core", "peak MB");
   for (const Row& r : rows)
-    std::printf("%-24s %-24s %10lld %9lld %8.3f %8.3f %7lld %8.4f %10.2f %8.1f\n", r.input.c_str(), r.method.c_str(),
+    std::printf("%-24s %-24s %10lld %9lld %8.3f %8.3f %7lld %8.4f %8.4f %10.2f %8.1f\n", r.input.c_str(), r.method.c_str(),
                 (long long)r.trisIn, (long long)r.trisOut, r.rmse, r.maxErr, (long long)r.flipped, r.seconds,
-                r.pixels / r.seconds / 1e6, r.peakMb);
+                r.cpuSeconds, r.pixels / r.cpuSeconds / 1e6, r.peakMb);
   for (const Row& r : rows)
     std::printf("{\"input\":\"%s\",\"method\":\"%s\",\"pixels\":%lld,\"triangles_in\":%lld,\"triangles_out\":%lld,"
-                "\"rmse\":%.6f,\"max_error\":%.6f,\"flipped\":%lld,\"seconds\":%.6f,\"mpx_per_s_per_core\":%.4f,\"peak_rss_growth_mb\":%.1f}\n",
+                "\"rmse\":%.6f,\"max_error\":%.6f,\"flipped\":%lld,\"seconds\":%.6f,\"cpu_seconds\":%.6f,\"mpx_per_s_per_core\":%.4f,\"peak_rss_growth_mb\":%.1f}\n",
                 r.input.c_str(), r.method.c_str(), (long long)r.pixels, (long long)r.trisIn, (long long)r.trisOut,
-                r.rmse, r.maxErr, (long long)r.flipped, r.seconds, r.pixels / r.seconds / 1e6, r.peakMb);
+                r.rmse, r.maxErr, (long long)r.flipped, r.seconds, r.cpuSeconds, r.pixels / r.cpuSeconds / 1e6, r.peakMb);
+
+  // Where the time goes (landmesh rows, town tile first): per-phase CPU seconds and work counters.
+  for (const Input& in : inputs) {
+    for (int mode = 0; mode < 2; ++mode) {
+      SimplifyOptions o;
+      if (mode == 0) o.ratio = ratio; else o.maxError = maxError;
+      SimplifyStats st;
+      simplifyTile(in.grid, buildGridMesh(in.grid), o, &st);
+      std::printf("{\"input\":\"%s\",\"mode\":\"%s\",\"after_predecimation\":%lld,\"bucket_collapses\":%lld,"
+                  "\"heap_collapses\":%lld,\"rejected\":%lld,\"edge_evaluations\":%lld,\"pixel_checks\":%lld,"
+                  "\"predecimate_s\":%.4f,\"setup_s\":%.4f,\"bucket_s\":%.4f,\"heap_s\":%.4f}\n",
+                  in.name.c_str(), mode == 0 ? "ratio" : "max-error", (long long)st.trianglesAfterPredecimation,
+                  (long long)st.bucketCollapses, (long long)st.heapCollapses, (long long)st.rejectedByError,
+                  (long long)st.edgeEvaluations, (long long)st.pixelChecks, st.predecimateSeconds, st.setupSeconds,
+                  st.bucketSeconds, st.heapSeconds);
+    }
+  }
 
   if (!wireframe.empty()) {
     SimplifyOptions bounded;

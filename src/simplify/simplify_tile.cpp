@@ -33,8 +33,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <ctime>
 #include <limits>
-#include <queue>
 #include <span>
 #include <vector>
 
@@ -47,6 +47,12 @@ namespace {
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 // How a vertex may move.
 enum Kind : uint8_t {
@@ -118,16 +124,79 @@ struct Plan {
   bool valid() const { return removed != kNone; }
 };
 
+// 16 bytes, so that a node's four children span one or two cache lines. The
+// cost is rounded to float (ties then go by edge); `stamp` is version[a] +
+// version[b] when evaluated: versions only grow, so an equal sum means both
+// are unchanged.
 struct HeapEntry {
-  double cost;
-  uint32_t a, b;          // the edge, a < b
-  uint32_t stampA, stampB;  // versions of a and b when evaluated
-  // std::priority_queue is a max-heap: "less" means "popped later".
-  bool operator<(const HeapEntry& o) const {
-    if (cost != o.cost) return cost > o.cost;
-    if (a != o.a) return a > o.a;
-    return b > o.b;
+  float cost;
+  uint32_t a, b;  // the edge, a < b
+  uint32_t stamp;
+  // Pop order: cheapest first, ties by edge (deterministic).
+  bool before(const HeapEntry& o) const {
+    if (cost != o.cost) return cost < o.cost;
+    if (a != o.a) return a < o.a;
+    return b < o.b;
   }
+};
+
+// A 4-ary min-heap of HeapEntry (half the depth of a binary heap, and the
+// four children of a node share a cache line or two: the sift-down is what
+// the heap stage waits on).
+class EdgeHeap {
+ public:
+  bool empty() const { return v_.empty(); }
+  std::size_t size() const { return v_.size(); }
+  const HeapEntry& top() const { return v_.front(); }
+  void push(const HeapEntry& e) {
+    std::size_t i = v_.size();
+    v_.push_back(e);
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      if (!e.before(v_[parent])) break;
+      v_[i] = v_[parent];
+      i = parent;
+    }
+    v_[i] = e;
+  }
+  void pop() {
+    const HeapEntry last = v_.back();
+    v_.pop_back();
+    if (!v_.empty()) siftDown(0, last);
+  }
+  // Replaces the contents by `entries` (heapified in O(n)).
+  void assign(std::vector<HeapEntry>&& entries) {
+    v_ = std::move(entries);
+    if (v_.size() < 2) return;
+    for (std::size_t i = (v_.size() - 2) / 4 + 1; i-- > 0;) siftDown(i, v_[i]);
+  }
+  // Drops the entries for which stale(e) holds.
+  template <class Stale>
+  void purge(Stale&& stale) {
+    std::vector<HeapEntry> kept;
+    kept.reserve(v_.size() / 2);
+    for (const HeapEntry& e : v_)
+      if (!stale(e)) kept.push_back(e);
+    assign(std::move(kept));
+  }
+
+ private:
+  void siftDown(std::size_t i, const HeapEntry e) {
+    const std::size_t n = v_.size();
+    for (;;) {
+      const std::size_t c0 = 4 * i + 1;
+      if (c0 >= n) break;
+      std::size_t best = c0;
+      const std::size_t cEnd = std::min(c0 + 4, n);
+      for (std::size_t c = c0 + 1; c < cEnd; ++c)
+        if (v_[c].before(v_[best])) best = c;
+      if (!v_[best].before(e)) break;
+      v_[i] = v_[best];
+      i = best;
+    }
+    v_[i] = e;
+  }
+  std::vector<HeapEntry> v_;
 };
 
 class Simplifier {
@@ -161,6 +230,7 @@ class Simplifier {
   void bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out);
   void bucketStage(double bound);
   Plan evaluateEdge(uint32_t a, uint32_t b);
+  double estimateEdge(uint32_t a, uint32_t b);
   void heapStage(double bound);
   bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
   TileMesh compactResult();
@@ -193,7 +263,7 @@ class Simplifier {
   std::vector<uint8_t> triAlive_;
   VertexTriangles vt_;
   int64_t aliveTriangles_ = 0, targetTriangles_ = 0;
-  SimplifyStats stats_;
+  mutable SimplifyStats stats_;
 
   // Scratch (no allocation per collapse once grown).
   std::vector<uint32_t> ringA_, ringB_, ringC_, ringU_, listScratch_;
@@ -497,9 +567,21 @@ void Simplifier::buildBlockPlanes() {
 // interpolated.
 bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const {
   const TrianglePlane plane = planeOf(a, b, c);
-  auto pixelOk = [&](int col, int row) {
-    const float z = grid_.z[grid_.index(col, row)];
-    return std::isnan(z) || std::fabs(plane.at(grid_.xs[col], grid_.ys[row]) - z) <= limit;
+  const float* z = grid_.z.data();
+  const double* xs = grid_.xs.data();
+  const int w = grid_.width;
+  // Columns colLo..colHi of one row: the largest |plane - z| (NaN, nodata,
+  // never counts: the comparison is false), checked once per span.
+  auto spanOk = [&](int row, int colLo, int colHi) {
+    const double y = grid_.ys[row];
+    const float* zr = z + std::size_t(row) * w;
+    double worst = 0;
+    for (int col = colLo; col <= colHi; ++col) {
+      const double d = std::fabs(plane.at(xs[col], y) - zr[col]);
+      worst = d > worst ? d : worst;
+    }
+    stats_.pixelChecks += colHi - colLo + 1;
+    return worst <= limit;
   };
   const double xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
   const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
@@ -508,8 +590,7 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
   const int bi1 = std::min(blocksX_ - 1, int(std::ceil((xmax - frame_.x0) / frame_.dx)) / kBlock);
   const int bj0 = std::max(0, int(std::floor((frame_.y0 - ymax) / frame_.dy)) / kBlock);
   const int bj1 = std::min(blocksY_ - 1, int(std::ceil((frame_.y0 - ymin) / frame_.dy)) / kBlock);
-  if (blocks_.empty() || bi1 - bi0 < 2 || bj1 - bj0 < 2)
-    return forEachPixelInTriangle(grid_, frame_, a, b, c, pixelOk);
+  if (blocks_.empty() || bi1 - bi0 < 2 || bj1 - bj0 < 2) return forEachPixelRowInTriangle(grid_, frame_, a, b, c, spanOk);
   const int nbx = bi1 - bi0 + 1;
   clearScratch_.assign(std::size_t(nbx) * (bj1 - bj0 + 1), 0);
   auto inside = [&](double x, double y) {
@@ -519,28 +600,40 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
     const double s0 = orient2d(a, b, p), s1 = orient2d(b, c, p), s2 = orient2d(c, a, p);
     return s0 >= 0 && s1 >= 0 && s2 >= 0;
   };
+  bool anyClear = false;
   for (int bj = bj0; bj <= bj1; ++bj)
     for (int bi = bi0; bi <= bi1; ++bi) {
       const BlockPlane& bp = blocks_[std::size_t(bj) * blocksX_ + bi];
       const int i0 = bi * kBlock, j0 = bj * kBlock;
       const int i1 = std::min(i0 + kBlock, grid_.width) - 1, j1 = std::min(j0 + kBlock, grid_.height) - 1;
-      const double xs[2] = {grid_.xs[i0], grid_.xs[i1]}, ys[2] = {grid_.ys[j0], grid_.ys[j1]};
+      const double bx[2] = {grid_.xs[i0], grid_.xs[i1]}, by[2] = {grid_.ys[j0], grid_.ys[j1]};
       bool in = true;
       double worst = 0;
       for (int k = 0; k < 4 && in; ++k) {
-        const double x = xs[k & 1], y = ys[k >> 1];
+        const double x = bx[k & 1], y = by[k >> 1];
         in = inside(x, y);
         worst = std::max(worst, std::fabs(plane.at(x, y) - (bp.z0 + bp.gx * (x - bp.x0) + bp.gy * (y - bp.y0))));
       }
-      if (in && (bp.residual < 0 || worst + bp.residual + 1e-9 <= limit))
+      if (in && (bp.residual < 0 || worst + bp.residual + 1e-9 <= limit)) {
         clearScratch_[std::size_t(bj - bj0) * nbx + (bi - bi0)] = 1;
+        anyClear = true;
+      }
     }
-  return forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int col, int row) {
-    const int bi = col / kBlock, bj = row / kBlock;
-    if (bi >= bi0 && bi <= bi1 && bj >= bj0 && bj <= bj1 &&
-        clearScratch_[std::size_t(bj - bj0) * nbx + (bi - bi0)])
-      return true;
-    return pixelOk(col, row);
+  if (!anyClear) return forEachPixelRowInTriangle(grid_, frame_, a, b, c, spanOk);
+  return forEachPixelRowInTriangle(grid_, frame_, a, b, c, [&](int row, int colLo, int colHi) {
+    const int bj = row / kBlock;
+    if (bj < bj0 || bj > bj1) return spanOk(row, colLo, colHi);
+    const uint8_t* clear = clearScratch_.data() + std::size_t(bj - bj0) * nbx;
+    // Cleared blocks are skipped; the other stretches of the span are scanned.
+    for (int col = colLo; col <= colHi;) {
+      const int bi = col / kBlock;
+      const int end = std::min(colHi, bi * kBlock + kBlock - 1);
+      if (bi < bi0 || bi > bi1 || !clear[bi - bi0]) {
+        if (!spanOk(row, col, end)) return false;
+      }
+      col = end + 1;
+    }
+    return true;
   });
 }
 
@@ -673,6 +766,7 @@ void Simplifier::bucketStage(double bound) {
 // fallback when it is singular or flips a triangle), the cheapest valid one.
 Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
   Plan best;
+  ++stats_.edgeEvaluations;
   const int shared = sharedTriangles(a, b);
   if (shared < 1 || !linkConditionHolds(a, b)) return best;
   auto consider = [&](uint32_t r, uint32_t k, const Vec3& pos) {
@@ -697,6 +791,30 @@ Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
   return best;
 }
 
+// A lower bound of evaluateEdge(a, b).cost, without its topology and flip
+// tests: the cheapest placement evaluateEdge considers, valid or not (kInf
+// when the border rules allow none). The heap is keyed by it: an edge whose
+// cheapest placement turns out invalid when popped goes back with its exact
+// cost, so the pop order is the one of exact costs.
+double Simplifier::estimateEdge(uint32_t a, uint32_t b) {
+  if (kind_[a] == kFree && kind_[b] == kFree) {
+    const uint32_t k = std::min(a, b), r = std::max(a, b);
+    const Quadric q = quadric_[a] + quadric_[b];
+    const Vec3& pa = mesh_.positions[a];
+    const Vec3& pb = mesh_.positions[b];
+    double best = std::min({cost({r, k, pa, 0}), cost({r, k, pb, 0}),
+                            cost({r, k, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2}, 0})});
+    double x, y, z;
+    if (q.minimizer(&x, &y, &z)) best = std::min(best, cost({r, k, {x + origin_.x, y + origin_.y, z + origin_.z}, 0}));
+    return best;
+  }
+  const int shared = sharedTriangles(a, b);
+  double best = kInf;
+  if (mayRemoveOnto(a, b, shared)) best = cost({a, b, mesh_.positions[b], 0});
+  if (mayRemoveOnto(b, a, shared)) best = std::min(best, cost({b, a, mesh_.positions[a], 0}));
+  return best;
+}
+
 // The exact heap (GH97) over every remaining edge, with re-evaluation of the
 // edges around the kept vertex after each contraction; an edge popped with a
 // stale evaluation is re-evaluated and pushed back.
@@ -709,20 +827,28 @@ void Simplifier::heapStage(double bound) {
     ringOf(a, ring);
     for (uint32_t b : ring) {
       if (b < a || (kind_[a] == kLocked && kind_[b] == kLocked)) continue;
-      const Plan p = evaluateEdge(a, b);
-      if (p.valid()) entries.push_back({p.cost, a, b, version_[a], version_[b]});
+      const double c = estimateEdge(a, b);
+      if (c < kInf) entries.push_back({float(c), a, b, version_[a] + version_[b]});
     }
   }
-  std::priority_queue<HeapEntry> heap(std::less<HeapEntry>(), std::move(entries));
+  auto stale = [&](const HeapEntry& e) {
+    return kind_[e.a] == kDead || kind_[e.b] == kDead || version_[e.a] + version_[e.b] != e.stamp;
+  };
+  EdgeHeap heap;
+  heap.assign(std::move(entries));
+  std::size_t purgeAt = 2 * heap.size() + 4096;
   while (!heap.empty() && !targetReached()) {
+    if (heap.size() > purgeAt) {  // mostly stale entries: drop them
+      heap.purge(stale);
+      purgeAt = 2 * heap.size() + 4096;
+    }
     const HeapEntry e = heap.top();
     heap.pop();
-    if (kind_[e.a] == kDead || kind_[e.b] == kDead || version_[e.a] != e.stampA || version_[e.b] != e.stampB)
-      continue;
+    if (stale(e)) continue;
     const Plan p = evaluateEdge(e.a, e.b);
     if (!p.valid()) continue;
-    if (p.cost != e.cost) {  // neighbourhood changed since the evaluation
-      heap.push({p.cost, e.a, e.b, e.stampA, e.stampB});
+    if (float(p.cost) != e.cost) {  // an estimate, or the neighbourhood changed since the evaluation
+      heap.push({float(p.cost), e.a, e.b, e.stamp});
       continue;
     }
     if (!verticalErrorWithin(p, bound)) { ++stats_.rejectedByError; continue; }
@@ -734,8 +860,8 @@ void Simplifier::heapStage(double bound) {
     for (uint32_t w : ring) {
       if (kind_[w] == kLocked && kind_[p.kept] == kLocked) continue;
       const uint32_t a = std::min(w, p.kept), b = std::max(w, p.kept);
-      const Plan q = evaluateEdge(a, b);
-      if (q.valid()) heap.push({q.cost, a, b, version_[a], version_[b]});
+      const double c = estimateEdge(a, b);
+      if (c < kInf) heap.push({float(c), a, b, version_[a] + version_[b]});
     }
   }
 }
@@ -780,6 +906,12 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
   minArea2_ = 1e-6 * frame_.dx * frame_.dy;
   targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * stats_.trianglesIn)) : 0;
+  double tick = threadCpuSeconds();
+  auto lap = [&](double* into) {
+    const double now = threadCpuSeconds();
+    *into += now - tick;
+    tick = now;
+  };
   TileMesh gridMesh;  // the input, when mesh_ is its pre-decimation
   std::vector<uint32_t> owner;
   if (opt_.method == SimplifyMethod::kImproved && opt_.predecimate &&
@@ -797,6 +929,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
       stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
     }
   }
+  lap(&stats_.predecimateSeconds);
   const std::size_t n = mesh_.positions.size();
   aliveTriangles_ = static_cast<int64_t>(mesh_.triangles.size());
   triAlive_.assign(mesh_.triangles.size(), 1);
@@ -812,6 +945,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   classifyVertices();
   segmentPlanarRegions();
   buildBlockPlanes();
+  lap(&stats_.setupSeconds);
 
   const bool ratioMode = opt_.ratio > 0;
   std::vector<double> bounds;
@@ -832,10 +966,13 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   for (double bound : bounds) {
     if (targetReached()) break;
     if (opt_.method == SimplifyMethod::kImproved) bucketStage(bound);
+    lap(&stats_.bucketSeconds);
     if (targetReached()) break;
     heapStage(bound);
+    lap(&stats_.heapSeconds);
   }
   TileMesh out = compactResult();
+  lap(&stats_.setupSeconds);
   stats_.trianglesOut = static_cast<int64_t>(out.triangles.size());
   if (stats) *stats = stats_;
   return out;

@@ -70,6 +70,10 @@ struct SimplifyStats {
   int64_t bucketPasses = 0;       // bucket queue drains run (one per error stage)
   int64_t rejectedByError = 0;    // collapses refused by the exact vertical check
   int64_t trianglesAfterPredecimation = 0;  // 0 when the pre-decimation did not run
+  int64_t edgeEvaluations = 0;    // exact-heap edge evaluations (cost + flip test of every placement)
+  int64_t pixelChecks = 0;        // pixel centres interpolated by the exact vertical checks
+  // Thread CPU seconds per phase (diagnostics: not deterministic).
+  double predecimateSeconds = 0, setupSeconds = 0, bucketSeconds = 0, heapSeconds = 0;
 };
 
 // Simplifies the grid mesh `gridMesh` (as built by buildGridMesh(grid)) of

@@ -52,14 +52,16 @@ inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
   return p;
 }
 
-// Calls visit(col, row) for every pixel centre of the grid inside the
-// closed triangle (a, b, c), counter-clockwise seen from above, with a
-// tolerance of 1e-6 pixel so that centres on an edge are never missed (a
-// centre on a shared edge is visited for both triangles). visit returns
-// false to stop early; the function then returns false, else true.
-template <class Visit>
-bool forEachPixelInTriangle(const HeightGrid& g, const GridFrame& f, const Vec3& a, const Vec3& b, const Vec3& c,
-                            Visit&& visit) {
+// Calls visitRow(row, colLo, colHi) for every row of pixel centres of the
+// grid inside the closed triangle (a, b, c), counter-clockwise seen from
+// above, with the columns colLo..colHi (non-empty) of that row inside it; a
+// tolerance of 1e-6 pixel makes sure that centres on an edge are never
+// missed (a centre on a shared edge is visited for both triangles).
+// visitRow returns false to stop early; the function then returns false,
+// else true.
+template <class VisitRow>
+bool forEachPixelRowInTriangle(const HeightGrid& g, const GridFrame& f, const Vec3& a, const Vec3& b, const Vec3& c,
+                               VisitRow&& visitRow) {
   const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
   const double slack = 1e-6;
   int rowLo = static_cast<int>(std::ceil((f.y0 - ymax) / f.dy - slack));
@@ -90,11 +92,21 @@ bool forEachPixelInTriangle(const HeightGrid& g, const GridFrame& f, const Vec3&
     int colHi = static_cast<int>(std::floor((hi - f.x0) / f.dx + slack));
     colLo = std::max(colLo, 0);
     colHi = std::min(colHi, f.width - 1);
-    for (int col = colLo; col <= colHi; ++col) {
-      if (!visit(col, row)) return false;
-    }
+    if (colLo > colHi) continue;
+    if (!visitRow(row, colLo, colHi)) return false;
   }
   return true;
+}
+
+// Calls visit(col, row) for every pixel centre of forEachPixelRowInTriangle.
+template <class Visit>
+bool forEachPixelInTriangle(const HeightGrid& g, const GridFrame& f, const Vec3& a, const Vec3& b, const Vec3& c,
+                            Visit&& visit) {
+  return forEachPixelRowInTriangle(g, f, a, b, c, [&](int row, int colLo, int colHi) {
+    for (int col = colLo; col <= colHi; ++col)
+      if (!visit(col, row)) return false;
+    return true;
+  });
 }
 
 }  // namespace landmesh
