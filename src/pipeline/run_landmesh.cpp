@@ -19,6 +19,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include "landmesh/io/atomic_file.hpp"
@@ -63,7 +64,30 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
   ctx->outDir = config.outDir;
   ctx->tilesDir = ctx->outDir / "tiles";
   ctx->tmpDir = ctx->outDir / ".landmesh" / "tmp";
+  ctx->preview = PreviewGrid::fit(ctx->frame.widthMetres(), ctx->frame.heightMetres(),
+                                  ctx->frame.pixelW * static_cast<double>(config.tiling.sampling));
   return Status::ok();
+}
+
+// Composes preview.png from the tiles' patches (bounded: one picture of at
+// most kPreviewMaxSide pixels a side). Tiles without a patch stay black.
+Status writePreview(const RunContext& ctx) {
+  const PreviewGrid& g = ctx.preview;
+  std::vector<uint8_t> rgb(static_cast<std::size_t>(g.width) * g.height * 3, 0);
+  std::string bytes;
+  for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
+    const auto path = ctx.outDir / ".landmesh" / "preview" / (ctx.plan.keyOf(i).name() + ".patch");
+    PreviewPatch p;
+    if (!std::filesystem::exists(path) || !readFile(path, &bytes).isOk() || !decodePatch(bytes, &p)) continue;
+    for (int j = 0; j < p.h; ++j) {
+      if (p.y0 + j >= g.height || p.x0 + p.w > g.width) break;
+      std::memcpy(rgb.data() + (static_cast<std::size_t>(p.y0 + j) * g.width + p.x0) * 3,
+                  p.rgb.data() + static_cast<std::size_t>(j) * p.w * 3, static_cast<std::size_t>(p.w) * 3);
+    }
+  }
+  std::string png;
+  LANDMESH_RETURN_IF_ERROR(encodePng(rgb, g.width, g.height, &png));
+  return writeFileAtomic(ctx.outDir / "preview.png", ctx.tmpDir, png);
 }
 
 }  // namespace
@@ -261,6 +285,10 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
                                formatVrmlScene(totals.writtenTileNames(), bounds,
                                                "origin " + std::to_string(ctx.origin[0]) + " " +
                                                    std::to_string(ctx.origin[1]) + " 0 (x = E - x0, y up, z = -(N - y0))"));
+    if (!s.isOk()) totals.fatal(s);
+  }
+  if (totals.fatalStatus().isOk()) {
+    Status s = writePreview(ctx);
     if (!s.isOk()) totals.fatal(s);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -157,11 +157,12 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
     return writeFileAtomic(ctx.tilesDir / name, ctx.tmpDir, data);
   };
   std::vector<Uv> uv;
-  std::vector<uint8_t> jpeg;
+  std::vector<uint8_t> jpeg, rgb;
+  int tw = 0, th = 0;
   if (ctx.ortho && reader) {
     StageTimer timer(r.seconds.texture);
     auto [w, h] = textureSize(*ctx.ortho, core);
-    std::vector<uint8_t> rgb;
+    tw = w, th = h;
     Status st = reader->readTexture(core, w, h, &rgb);
     if (st.isOk()) st = encodeJpeg(rgb.data(), w, h, ctx.config.jpegQuality, &jpeg);
     if (st.isOk()) {
@@ -182,6 +183,11 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   }
   if (st.isOk() && ctx.config.formats.vrml) st = put(text.name + ".wrl", formatVrmlTile(mesh, uv, text));
   if (st.isOk() && ctx.config.formats.glb) st = put(text.name + ".glb", formatGlb(mesh, uv, &jpeg, text, GlbOptions()));
+  // This tile's patch of preview.png, kept for the end of the run (and a resume).
+  if (st.isOk()) {
+    const PreviewPatch patch = paintPreviewPatch(ctx.preview, core, mesh, uv, rgb.empty() ? nullptr : rgb.data(), tw, th);
+    st = writeFileAtomic(ctx.outDir / ".landmesh" / "preview" / (text.name + ".patch"), ctx.tmpDir, encodePatch(patch));
+  }
   if (!st.isOk()) fail(r, st);
   return result;
 }

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "landmesh/core/raster_frame.hpp"
+#include "landmesh/io/preview_image.hpp"
 #include "landmesh/pipeline/run_config.hpp"
 #include "landmesh/pipeline/tile_work.hpp"
 #include "landmesh/tiling/raster_source.hpp"
@@ -23,6 +24,7 @@ struct RunContext {
   std::optional<RasterInfo> ortho;
   std::filesystem::path outDir, tilesDir, tmpDir;
   double origin[3] = {0, 0, 0};  // DSM west, south, 0 (CRS units)
+  PreviewGrid preview;           // preview.png's pixel grid
 
   // The core of tile k in the raster frame (metres, pixel edges).
   Rect coreGround(TileKey k) const;

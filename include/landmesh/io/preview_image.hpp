@@ -1,0 +1,50 @@
+// preview.png: a shaded, textured top-down picture of the whole result, for
+// people who would rather look than read. Each tile paints its own patch
+// (the preview pixels whose centres lie in its core) right after it is
+// written; the patches are composed at the end, so memory stays bounded
+// (the picture is at most kPreviewMaxSide pixels on its long side) and a
+// resumed run can reuse the patches of the tiles it skips.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "landmesh/core/mesh.hpp"
+#include "landmesh/core/status.hpp"
+#include "landmesh/texture/texture_tile.hpp"
+
+namespace landmesh {
+
+constexpr int kPreviewMaxSide = 2048;
+
+// The preview's pixel grid over the raster frame: column 0 at x = 0, row 0
+// at the north edge y = heightMetres.
+struct PreviewGrid {
+  double pixel = 1;  // metres per preview pixel
+  int width = 1, height = 1;
+  double heightMetres = 0;
+  // A grid no larger than maxSide pixels and no finer than `minPixel`.
+  static PreviewGrid fit(double widthMetres, double heightMetres, double minPixel, int maxSide = kPreviewMaxSide);
+};
+
+// One tile's patch: the preview pixels [x0, x0+w) x [y0, y0+h).
+struct PreviewPatch {
+  int x0 = 0, y0 = 0, w = 0, h = 0;
+  std::vector<uint8_t> rgb;  // w * h * 3; untouched pixels stay black
+};
+
+// Paints `mesh` (raster frame metres) into the patch of `core`: hill shading
+// from the north-west times the texture colour (rgb, tw x th, row 0 north;
+// null: light grey). Pure function of its inputs.
+PreviewPatch paintPreviewPatch(const PreviewGrid& grid, const Rect& core, const TileMesh& mesh,
+                               const std::vector<Uv>& uv, const uint8_t* rgb, int tw, int th);
+
+// Serialises a patch (for DIR/.landmesh/preview) and reads it back.
+std::string encodePatch(const PreviewPatch& patch);
+bool decodePatch(const std::string& bytes, PreviewPatch* patch);
+
+// Encodes an RGB image as PNG (through GDAL's PNG driver). kRuntime on failure.
+Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png);
+
+}  // namespace landmesh

@@ -1,0 +1,119 @@
+#include "landmesh/io/preview_image.hpp"
+
+#include <cpl_vsi.h>
+#include <gdal_priv.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+
+namespace landmesh {
+
+PreviewGrid PreviewGrid::fit(double widthMetres, double heightMetres, double minPixel, int maxSide) {
+  PreviewGrid g;
+  g.pixel = std::max(minPixel, std::max(widthMetres, heightMetres) / maxSide);
+  g.width = std::max(1, static_cast<int>(std::ceil(widthMetres / g.pixel - 1e-9)));
+  g.height = std::max(1, static_cast<int>(std::ceil(heightMetres / g.pixel - 1e-9)));
+  g.heightMetres = heightMetres;
+  return g;
+}
+
+PreviewPatch paintPreviewPatch(const PreviewGrid& grid, const Rect& core, const TileMesh& mesh,
+                               const std::vector<Uv>& uv, const uint8_t* rgb, int tw, int th) {
+  PreviewPatch patch;
+  // Pixels whose centres (i + 0.5) * pixel lie in [xmin, xmax) and (ymin, ymax].
+  auto firstAtOrAbove = [&](double v) { return static_cast<int>(std::ceil(v / grid.pixel - 0.5)); };
+  patch.x0 = std::max(0, firstAtOrAbove(core.xmin));
+  const int x1 = std::min(grid.width, firstAtOrAbove(core.xmax));
+  patch.y0 = std::max(0, firstAtOrAbove(grid.heightMetres - core.ymax));
+  const int y1 = std::min(grid.height, firstAtOrAbove(grid.heightMetres - core.ymin));
+  patch.w = std::max(0, x1 - patch.x0);
+  patch.h = std::max(0, y1 - patch.y0);
+  patch.rgb.assign(static_cast<std::size_t>(patch.w) * patch.h * 3, 0);
+  if (patch.w == 0 || patch.h == 0) return patch;
+  // Sun from the north-west, 45 degrees up.
+  const double sx = -0.5, sy = 0.5, sz = std::sqrt(0.5);
+  for (const Tri& t : mesh.triangles) {
+    const Vec3 &a = mesh.positions[t.v[0]], &b = mesh.positions[t.v[1]], &c = mesh.positions[t.v[2]];
+    const double area = orient2d(a, b, c);
+    if (!(area > 0)) continue;
+    const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z, vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+    double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+    nx /= len, ny /= len, nz /= len;
+    const double shade = std::clamp(0.35 + 0.85 * (nx * sx + ny * sy + nz * sz), 0.2, 1.25);
+    const int i0 = std::max(patch.x0, firstAtOrAbove(std::min({a.x, b.x, c.x})));
+    const int i1 = std::min(patch.x0 + patch.w - 1, firstAtOrAbove(std::max({a.x, b.x, c.x})));
+    const int j0 = std::max(patch.y0, firstAtOrAbove(grid.heightMetres - std::max({a.y, b.y, c.y})));
+    const int j1 = std::min(patch.y0 + patch.h - 1, firstAtOrAbove(grid.heightMetres - std::min({a.y, b.y, c.y})));
+    for (int j = j0; j <= j1; ++j) {
+      const Vec3 pRow{0, grid.heightMetres - (j + 0.5) * grid.pixel, 0};
+      for (int i = i0; i <= i1; ++i) {
+        const Vec3 p{(i + 0.5) * grid.pixel, pRow.y, 0};
+        const double w0 = orient2d(b, c, p), w1 = orient2d(c, a, p), w2 = orient2d(a, b, p);
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        double r = 200, g = 200, bl = 200;
+        if (rgb && !uv.empty()) {
+          const double u = (w0 * uv[t.v[0]].u + w1 * uv[t.v[1]].u + w2 * uv[t.v[2]].u) / area;
+          const double v = (w0 * uv[t.v[0]].v + w1 * uv[t.v[1]].v + w2 * uv[t.v[2]].v) / area;
+          const int tx = std::clamp(static_cast<int>(u * tw), 0, tw - 1);
+          const int ty = std::clamp(static_cast<int>((1.0 - v) * th), 0, th - 1);
+          const uint8_t* px = rgb + (static_cast<std::size_t>(ty) * tw + tx) * 3;
+          r = px[0], g = px[1], bl = px[2];
+        }
+        uint8_t* out = patch.rgb.data() + (static_cast<std::size_t>(j - patch.y0) * patch.w + (i - patch.x0)) * 3;
+        out[0] = static_cast<uint8_t>(std::clamp(r * shade, 0.0, 255.0));
+        out[1] = static_cast<uint8_t>(std::clamp(g * shade, 0.0, 255.0));
+        out[2] = static_cast<uint8_t>(std::clamp(bl * shade, 0.0, 255.0));
+      }
+    }
+  }
+  return patch;
+}
+
+std::string encodePatch(const PreviewPatch& p) {
+  int32_t head[4] = {p.x0, p.y0, p.w, p.h};
+  std::string s(reinterpret_cast<const char*>(head), sizeof head);
+  s.append(reinterpret_cast<const char*>(p.rgb.data()), p.rgb.size());
+  return s;
+}
+
+bool decodePatch(const std::string& bytes, PreviewPatch* p) {
+  int32_t head[4];
+  if (bytes.size() < sizeof head) return false;
+  std::memcpy(head, bytes.data(), sizeof head);
+  if (head[2] < 0 || head[3] < 0 || bytes.size() != sizeof head + static_cast<std::size_t>(head[2]) * head[3] * 3)
+    return false;
+  p->x0 = head[0], p->y0 = head[1], p->w = head[2], p->h = head[3];
+  p->rgb.assign(bytes.begin() + sizeof head, bytes.end());
+  return true;
+}
+
+Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png) {
+  GDALAllRegister();
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("PNG");
+  if (!mem || !drv) return Status::runtime("GDAL has no PNG driver");
+  GDALDataset* src = mem->Create("", width, height, 3, GDT_Byte, nullptr);
+  int bands[3] = {1, 2, 3};
+  if (src->RasterIO(GF_Write, 0, 0, width, height, const_cast<uint8_t*>(rgb.data()), width, height, GDT_Byte, 3, bands,
+                    3, static_cast<GSpacing>(width) * 3, 1, nullptr) != CE_None) {
+    GDALClose(src);
+    return Status::runtime(std::string("PNG encoding failed: ") + CPLGetLastErrorMsg());
+  }
+  static std::atomic<int> counter{0};
+  const std::string path = "/vsimem/landmesh_preview_" + std::to_string(counter++) + ".png";
+  GDALDataset* out = drv->CreateCopy(path.c_str(), src, FALSE, nullptr, nullptr, nullptr);
+  GDALClose(src);
+  if (!out) return Status::runtime(std::string("PNG encoding failed: ") + CPLGetLastErrorMsg());
+  GDALClose(out);
+  vsi_l_offset size = 0;
+  GByte* data = VSIGetMemFileBuffer(path.c_str(), &size, TRUE);
+  png->assign(reinterpret_cast<const char*>(data), static_cast<std::size_t>(size));
+  CPLFree(data);
+  VSIUnlink((path + ".aux.xml").c_str());
+  return Status::ok();
+}
+
+}  // namespace landmesh
