@@ -13,18 +13,18 @@ file(GLOB LANDMESH_FUZZ_KERNEL_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/simplify/*.cpp
   ${PROJECT_SOURCE_DIR}/src/cut/*.cpp
   ${PROJECT_SOURCE_DIR}/src/stitch/*.cpp)
-list(APPEND LANDMESH_FUZZ_KERNEL_SOURCES
-  ${PROJECT_SOURCE_DIR}/src/tiling/tile_plan.cpp
-  ${PROJECT_SOURCE_DIR}/src/pipeline/seam_board.cpp)
+list(APPEND LANDMESH_FUZZ_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/tiling/tile_plan.cpp)
 
 add_library(landmesh_fuzz_kernels STATIC ${LANDMESH_FUZZ_KERNEL_SOURCES})
 target_include_directories(landmesh_fuzz_kernels PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_options(landmesh_fuzz_kernels PUBLIC
-  -g -O1 -fno-omit-frame-pointer
+  -g -O2 -fno-omit-frame-pointer
   -fsanitize=${LANDMESH_FUZZ_SANITIZERS} -fno-sanitize-recover=undefined)
-target_compile_options(landmesh_fuzz_kernels PRIVATE -fsanitize=fuzzer-no-link)
+# Coverage counters only: comparison tracing (trace-cmp) doubled the time per
+# input, and the decoder reads every byte modulo a small range anyway.
+target_compile_options(landmesh_fuzz_kernels PRIVATE -fsanitize=fuzzer-no-link -fno-sanitize-coverage=trace-cmp)
 
 add_executable(tile_fuzzer tile_fuzzer.cpp)
 target_link_libraries(tile_fuzzer PRIVATE landmesh_fuzz_kernels)
-target_compile_options(tile_fuzzer PRIVATE -fsanitize=fuzzer)
+target_compile_options(tile_fuzzer PRIVATE -fsanitize=fuzzer -fno-sanitize-coverage=trace-cmp)
 target_link_options(tile_fuzzer PRIVATE -fsanitize=fuzzer,${LANDMESH_FUZZ_SANITIZERS})

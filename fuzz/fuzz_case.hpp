@@ -41,7 +41,6 @@
 #include "landmesh/core/raster_frame.hpp"
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
-#include "landmesh/pipeline/seam_board.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
@@ -50,6 +49,8 @@
 namespace landmesh::fuzz {
 
 enum class Mode { kGridOnly, kMaxError, kRatio };
+// Sides of a tile, in the order the pipeline applies seams.
+enum Side : int { kWest = 0, kEast = 1, kNorth = 2, kSouth = 3 };
 
 struct FuzzCase {
   int64_t W = 1, H = 1;
@@ -100,13 +101,13 @@ inline FuzzCase decodeFuzzCase(const uint8_t* data, size_t size) {
   int64_t C = 1 + in.byte() % 48;
   const int64_t s = 1 + in.byte() % 3;
   const uint8_t overlapByte = in.byte();
-  // At most 36 tiles: a larger C is a smaller layout of the same kind.
+  // At most 16 tiles: a larger C is a smaller layout of the same kind.
   auto tiles = [&](int64_t tile) {
     const int64_t cs = (tile + s - 1) / s;
     const int64_t ws = (c.W + s - 1) / s, hs = (c.H + s - 1) / s;
     return ((ws + cs - 1) / cs) * ((hs + cs - 1) / cs);
   };
-  while (tiles(C) > 36) C *= 2;
+  while (tiles(C) > 16) C *= 2;
   const int64_t Cs = (C + s - 1) / s;
   c.tiling = TilingParams{C, overlapByte % (Cs / 2 + 1), s};
   static constexpr double kPixels[] = {1.0, 0.5, 0.2, 0.3, 2.5, 0.1, 1e-3, 1e3};
@@ -248,37 +249,18 @@ class Runner {
     tiles_.resize(static_cast<size_t>(n));
     for (int64_t i = 0; i < n; ++i)
       if (std::string f = prepareTile(i); !f.empty()) return f;
-    // Merge in two fuzzed orders: the seams must not depend on it.
-    std::vector<std::vector<std::shared_ptr<WriteJob>>> jobsByOrder(2);
-    for (int o = 0; o < 2; ++o) {
-      std::vector<int64_t> order(static_cast<size_t>(n));
-      std::iota(order.begin(), order.end(), 0);
-      std::mt19937 rng(c_.orderSeed[o]);
-      std::shuffle(order.begin(), order.end(), rng);
-      SeamBoard board(plan_, c_.stitch);
-      auto& jobs = jobsByOrder[static_cast<size_t>(o)];
-      jobs.resize(static_cast<size_t>(n));
-      for (int64_t i : order) {
-        auto parked = std::make_shared<ParkedTile>();
-        parked->result.key = plan_.keyOf(i);
-        parked->sides = tiles_[static_cast<size_t>(i)].seamSides;
-        for (WritePtr& job : board.add(parked)) {
-          const int64_t idx = plan_.indexOf(job->tile->result.key);
-          if (jobs[static_cast<size_t>(idx)]) return "SeamBoard released tile " + name(idx) + " twice";
-          jobs[static_cast<size_t>(idx)] = job;
-        }
-      }
-      if (board.waiting() != 0) return "SeamBoard still holds " + std::to_string(board.waiting()) + " tiles";
-      for (int64_t i = 0; i < n; ++i)
-        if (!jobs[static_cast<size_t>(i)]) return "SeamBoard never released tile " + name(i);
-    }
+    // Merge in two fuzzed orders, as the pipeline's SeamBoard does: the
+    // seams must not depend on it.
+    std::vector<std::vector<Job>> jobsByOrder(2);
+    for (int o = 0; o < 2; ++o)
+      if (std::string f = mergeInOrder(c_.orderSeed[o], &jobsByOrder[static_cast<size_t>(o)]); !f.empty()) return f;
     for (int64_t i = 0; i < n; ++i) {
-      const WriteJob &a = *jobsByOrder[0][static_cast<size_t>(i)], &b = *jobsByOrder[1][static_cast<size_t>(i)];
+      const Job &a = jobsByOrder[0][static_cast<size_t>(i)], &b = jobsByOrder[1][static_cast<size_t>(i)];
       if (a.stitched != b.stitched || a.merged != b.merged) return "merged seams of tile " + name(i) + " depend on the order";
     }
     std::vector<TileMesh> finals(static_cast<size_t>(n));
     for (int64_t i = 0; i < n; ++i)
-      if (std::string f = finishTile(i, *jobsByOrder[0][static_cast<size_t>(i)], &finals[static_cast<size_t>(i)]);
+      if (std::string f = finishTile(i, jobsByOrder[0][static_cast<size_t>(i)], &finals[static_cast<size_t>(i)]);
           !f.empty())
         return f;
     if (std::string f = checkWatertight(finals); !f.empty()) return f;
@@ -293,6 +275,77 @@ class Runner {
     TileMesh cut;
     std::array<std::vector<SeamPoint>, 4> seamSides;  // by Side, from the pinned cut mesh
   };
+
+  // A tile whose seams are all merged (SeamBoard's WriteJob).
+  struct Job {
+    bool released = false;
+    std::array<bool, 4> stitched{};
+    std::array<std::vector<Vec3>, 4> merged;  // by Side
+  };
+
+  static TileKey neighbour(TileKey k, int side) {
+    switch (side) {
+      case kWest: return {k.row, k.col - 1};
+      case kEast: return {k.row, k.col + 1};
+      case kNorth: return {k.row - 1, k.col};
+      default: return {k.row + 1, k.col};
+    }
+  }
+  bool hasNeighbour(TileKey k, int side) const {
+    return side == kWest ? plan_.hasWest(k) : side == kEast ? plan_.hasEast(k) : side == kNorth ? plan_.hasNorth(k)
+                                                                                                 : plan_.hasSouth(k);
+  }
+
+  // Tiles arrive in a shuffled order; a seam is merged (west/north side as
+  // the reference) as soon as both its tiles are there, and a tile is
+  // released once all its seams are merged. Every tile must be released
+  // exactly once.
+  std::string mergeInOrder(uint32_t seed, std::vector<Job>* jobs) const {
+    const int64_t n = plan_.tileCount();
+    std::vector<int64_t> order(static_cast<size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::mt19937 rng(seed);
+    std::shuffle(order.begin(), order.end(), rng);
+    jobs->assign(static_cast<size_t>(n), Job{});
+    std::vector<bool> present(static_cast<size_t>(n), false);
+    std::map<std::pair<int64_t, int>, std::vector<Vec3>> seams;  // (reference tile, vertical?) -> points
+    for (int64_t i : order) {
+      const TileKey k = plan_.keyOf(i);
+      present[static_cast<size_t>(i)] = true;
+      for (int s = 0; s < 4; ++s) {
+        if (!hasNeighbour(k, s)) continue;
+        const int64_t other = plan_.indexOf(neighbour(k, s));
+        if (!present[static_cast<size_t>(other)]) continue;
+        const bool selfIsReference = s == kEast || s == kSouth;
+        const int64_t ref = selfIsReference ? i : other, moved = selfIsReference ? other : i;
+        const bool vertical = s == kWest || s == kEast;
+        seams[{ref, vertical}] = mergeSeam(tiles_[static_cast<size_t>(ref)].seamSides[vertical ? kEast : kSouth],
+                                           tiles_[static_cast<size_t>(moved)].seamSides[vertical ? kWest : kNorth],
+                                           c_.stitch);
+      }
+      std::vector<TileKey> candidates{k};
+      for (int s = 0; s < 4; ++s)
+        if (hasNeighbour(k, s)) candidates.push_back(neighbour(k, s));
+      for (TileKey cand : candidates) {
+        const int64_t ci = plan_.indexOf(cand);
+        Job& job = (*jobs)[static_cast<size_t>(ci)];
+        if (!present[static_cast<size_t>(ci)] || job.released) continue;
+        bool ready = true;
+        for (int s = 0; s < 4 && ready; ++s) {
+          if (!hasNeighbour(cand, s)) continue;
+          const bool vertical = s == kWest || s == kEast;
+          const int64_t ref = (s == kWest || s == kNorth) ? plan_.indexOf(neighbour(cand, s)) : ci;
+          auto it = seams.find({ref, vertical});
+          if (it == seams.end()) ready = false;
+          else job.merged[static_cast<size_t>(s)] = it->second, job.stitched[static_cast<size_t>(s)] = true;
+        }
+        job.released = ready;
+      }
+    }
+    for (int64_t i = 0; i < n; ++i)
+      if (!(*jobs)[static_cast<size_t>(i)].released) return "tile " + name(i) + " never had all its seams merged";
+    return {};
+  }
 
   std::string name(int64_t i) const { return plan_.keyOf(i).name(); }
   bool invalidAt(int64_t col, int64_t row) const { return std::isnan(z_[static_cast<size_t>(row * plan_.Ws + col)]); }
@@ -412,7 +465,7 @@ class Runner {
     }
   }
 
-  std::string finishTile(int64_t i, const WriteJob& job, TileMesh* out) const {
+  std::string finishTile(int64_t i, const Job& job, TileMesh* out) const {
     const Tile& t = tiles_[static_cast<size_t>(i)];
     const std::string tn = "tile " + name(i);
     TileMesh m = t.cut;

@@ -4,8 +4,10 @@
 // it runs out) into a raster layout and heights, then runs what the pipeline
 // runs per tile, for every tile of the plan:
 //   grid mesh -> simplify (maxError or ratio, or none) -> cut -> pinSeamEnds
-//   -> extractSeamSide -> SeamBoard (tiles added in a fuzzed order)
-//   -> applySeam west, east, north, south -> refineToMaxError (maxError mode)
+//   -> extractSeamSide -> seam merge as the pipeline's SeamBoard does it
+//   (tiles arrive in a fuzzed order, each seam merged with mergeSeam once
+//   both tiles are there) -> applySeam west, east, north, south
+//   -> refineToMaxError (maxError mode)
 // and aborts (after one line on stderr) when an invariant breaks:
 //   - no crash, no sanitizer report (built with ASan + UBSan);
 //   - every triangle has valid indices, is counter-clockwise and
@@ -15,8 +17,8 @@
 //     seam line: each edge on a seam line is used by exactly two triangles,
 //     one per direction, unless an invalid pixel is within 2 pixels of it;
 //     no directed edge is used twice anywhere;
-//   - the SeamBoard hands every tile out exactly once, and a second fuzzed
-//     order gives bit-identical tiles;
+//   - every tile is released once all its seams are merged, and a second
+//     fuzzed order gives bit-identical merged seams;
 //   - in maxError mode, the final tiles are within maxError of every valid
 //     pixel centre of their core (unless refineToMaxError reported a
 //     violation it could not fix at an existing vertex).
@@ -32,6 +34,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   landmesh::fuzz::FuzzCase c = landmesh::fuzz::decodeFuzzCase(data, size);
+  static const bool verbose = std::getenv("LANDMESH_FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::fprintf(stderr, "tile_fuzzer: case: %s\n", landmesh::fuzz::describe(c).c_str());
   const std::string failure = landmesh::fuzz::runFuzzCase(c);
   if (!failure.empty()) {
     std::fprintf(stderr, "tile_fuzzer: INVARIANT VIOLATED: %s\n  case: %s\n", failure.c_str(),
