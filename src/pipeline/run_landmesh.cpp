@@ -103,40 +103,14 @@ Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann
   return Status::ok();
 }
 
-Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
-  const auto start = std::chrono::steady_clock::now();
-  RunContext ctx;
-  LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
-  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume));
-  configureBlockCache(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr);
-
-  // Tiles an earlier run finished (--resume), and the tiles to compute: the
-  // unfinished ones and their finished neighbours, whose seams they need.
-  Manifest manifest;
-  std::map<int64_t, TileResult> finished;
-  const nlohmann::json fingerprint = runFingerprint(ctx);
-  LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(ctx.outDir, fingerprint, ctx.plan, &finished)
-                                         : manifest.create(ctx.outDir, fingerprint));
-  std::vector<int64_t> toCompute;
-  for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
-    bool needed = !finished.count(i);
-    const TileKey k = ctx.plan.keyOf(i);
-    const TileKey around[4] = {{k.row, k.col - 1}, {k.row, k.col + 1}, {k.row - 1, k.col}, {k.row + 1, k.col}};
-    for (const TileKey& n : around) {
-      if (n.row >= 0 && n.col >= 0 && n.row < ctx.plan.Nh && n.col < ctx.plan.Nw && !finished.count(ctx.plan.indexOf(n)))
-        needed = true;
-    }
-    if (needed) toCompute.push_back(i);
-  }
-
-  const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
-  oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
-                                          static_cast<std::size_t>(threads));
+// Streams the tiles `toCompute` of one level through the flow graph. Tiles
+// in `finished` (an earlier run's) that are computed only for their seams
+// are not written again; finished tiles not in `toCompute` are counted as
+// they are. Newly written tiles go to `manifest` (when non-null).
+static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toCompute, const std::map<int64_t, TileResult>& finished,
+              Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens) {
+  const RunConfig& config = ctx.config;
   const int64_t tileCount = ctx.plan.tileCount();
-  const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
-
-  RunTotals totals(ctx.plan);
-  Progress progress(tileCount, config.quiet);
   SeamBoard board(ctx.plan, config.stitchOptions);
   {
     std::size_t next = 0;
@@ -253,7 +227,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   });
   flow::function_node<ResultPtr, flow::continue_msg> done(g, flow::serial, [&](ResultPtr result) {
     if (result->status.isOk() && !result->resumed) {
-      Status s = manifest.append(*result);
+      Status s = manifest ? manifest->append(*result) : Status::ok();
       if (!s.isOk()) result->status = s.withContext("tile " + result->key.name());
     }
     totals.add(*result);
@@ -272,6 +246,43 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   flow::make_edge(write, done);
   source.activate();
   g.wait_for_all();
+}
+
+Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
+  const auto start = std::chrono::steady_clock::now();
+  RunContext ctx;
+  LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
+  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume));
+  configureBlockCache(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr);
+
+  // Tiles an earlier run finished (--resume), and the tiles to compute: the
+  // unfinished ones and their finished neighbours, whose seams they need.
+  Manifest manifest;
+  std::map<int64_t, TileResult> finished;
+  const nlohmann::json fingerprint = runFingerprint(ctx);
+  LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(ctx.outDir, fingerprint, ctx.plan, &finished)
+                                         : manifest.create(ctx.outDir, fingerprint));
+  std::vector<int64_t> toCompute;
+  for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
+    bool needed = !finished.count(i);
+    const TileKey k = ctx.plan.keyOf(i);
+    const TileKey around[4] = {{k.row, k.col - 1}, {k.row, k.col + 1}, {k.row - 1, k.col}, {k.row + 1, k.col}};
+    for (const TileKey& n : around) {
+      if (n.row >= 0 && n.col >= 0 && n.row < ctx.plan.Nh && n.col < ctx.plan.Nw && !finished.count(ctx.plan.indexOf(n)))
+        needed = true;
+    }
+    if (needed) toCompute.push_back(i);
+  }
+
+  const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
+  oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
+                                          static_cast<std::size_t>(threads));
+  const int64_t tileCount = ctx.plan.tileCount();
+  const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
+
+  RunTotals totals(ctx.plan);
+  Progress progress(tileCount, config.quiet);
+  runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens);
   progress.finish();
 
   if (totals.done() != tileCount && totals.fatalStatus().isOk()) {
