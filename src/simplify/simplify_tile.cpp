@@ -231,7 +231,10 @@ class Simplifier {
   void bucketStage(double bound);
   Plan evaluateEdge(uint32_t a, uint32_t b);
   double estimateEdge(uint32_t a, uint32_t b);
-  void heapStage(double bound);
+  void heapStage(double bound, bool onlyFlipped = false);
+  struct TriError { double max = -1; };  // < 0: unknown
+  bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
+  int64_t flipPass();
   bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
   TileMesh compactResult();
 
@@ -261,6 +264,8 @@ class Simplifier {
   std::vector<std::vector<uint32_t>> buckets_;
   std::vector<uint32_t> version_;
   std::vector<uint8_t> triAlive_;
+  std::vector<uint8_t> flipped_;  // vertex of a flipped edge's quadrilateral, since the last heap stage
+  std::vector<TriError> triError_;  // cached errorOf per triangle (flip passes)
   VertexTriangles vt_;
   int64_t aliveTriangles_ = 0, targetTriangles_ = 0;
   mutable SimplifyStats stats_;
@@ -666,6 +671,7 @@ void Simplifier::collapse(const Plan& p) {
   // The triangles that died are still listed by the apices of the edge.
   ringOf(k, ringC_);  // uses the old list of k: the apices are in it
   vt_.assign(k, listScratch_);
+  for (uint32_t t : listScratch_) triError_[t] = TriError{};
   for (uint32_t w : ringC_) {
     if (w == r) continue;
     bool stale = false;
@@ -818,7 +824,10 @@ double Simplifier::estimateEdge(uint32_t a, uint32_t b) {
 // The exact heap (GH97) over every remaining edge, with re-evaluation of the
 // edges around the kept vertex after each contraction; an edge popped with a
 // stale evaluation is re-evaluated and pushed back.
-void Simplifier::heapStage(double bound) {
+// With onlyFlipped, the heap starts from the edges around the vertices
+// flipPass touched (elsewhere nothing changed since the last stage at this
+// bound, so every collapse there would be refused again).
+void Simplifier::heapStage(double bound, bool onlyFlipped) {
   std::vector<HeapEntry> entries;
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
   std::vector<uint32_t> ring;
@@ -827,6 +836,7 @@ void Simplifier::heapStage(double bound) {
     ringOf(a, ring);
     for (uint32_t b : ring) {
       if (b < a || (kind_[a] == kLocked && kind_[b] == kLocked)) continue;
+      if (onlyFlipped && !flipped_[a] && !flipped_[b]) continue;
       const double c = estimateEdge(a, b);
       if (c < kInf) entries.push_back({float(c), a, b, version_[a] + version_[b]});
     }
@@ -864,6 +874,103 @@ void Simplifier::heapStage(double bound) {
       if (c < kInf) heap.push({float(c), a, b, version_[a] + version_[b]});
     }
   }
+}
+
+// The largest |plane - z| over the valid pixel centres of the closed
+// triangle; stops (returning false) as soon as it exceeds `limit`.
+bool Simplifier::errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const {
+  const TrianglePlane plane = planeOf(a, b, c);
+  double worst = 0;
+  const bool ok = forEachPixelRowInTriangle(grid_, frame_, a, b, c, [&](int row, int colLo, int colHi) {
+    const double y = grid_.ys[row];
+    const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
+    for (int col = colLo; col <= colHi; ++col) {
+      const double d = std::fabs(plane.at(grid_.xs[col], y) - zr[col]);
+      worst = d > worst ? d : worst;
+    }
+    stats_.pixelChecks += colHi - colLo + 1;
+    return worst <= limit;
+  });
+  out->max = worst;
+  return ok;
+}
+
+// Error-driven edge flips (Lawson-style, on the vertical error instead of
+// the Delaunay criterion): an interior edge (a, b) whose two triangles form
+// a convex quadrilateral (a, d, b, c) is replaced by (c, d) when the largest
+// vertical error over the quadrilateral's pixels drops. The vertex set, the
+// footprint and every other triangle stay; no new error exceeds the old one,
+// so every bound the mesh met still holds. The fans a half-edge collapse
+// leaves behind (long slivers across walls) become triangulations on which
+// more collapses pass. Returns the number of flips; visits triangles in
+// index order (deterministic).
+int64_t Simplifier::flipPass() {
+  int64_t flips = 0;
+  const uint32_t nt = static_cast<uint32_t>(mesh_.triangles.size());
+  for (uint32_t t1 = 0; t1 < nt; ++t1) {
+    for (int e = 0; e < 3; ++e) {
+      if (!triAlive_[t1]) break;
+      const Tri tr1 = mesh_.triangles[t1];
+      const uint32_t a = tr1.v[e], b = tr1.v[(e + 1) % 3], c = tr1.v[(e + 2) % 3];
+      if (kind_[a] == kLocked || kind_[b] == kLocked) continue;
+      // The other triangle on (a, b): it runs b -> a.
+      uint32_t t2 = kNone, d = kNone;
+      int onEdge = 0;
+      for (uint32_t t : vt_.of(a)) {
+        if (t == t1 || !triAlive_[t]) continue;
+        const Tri& tr = mesh_.triangles[t];
+        for (int k = 0; k < 3; ++k)
+          if (tr.v[k] == b) {
+            ++onEdge;
+            if (tr.v[(k + 1) % 3] == a) t2 = t, d = tr.v[(k + 2) % 3];
+          }
+      }
+      if (onEdge != 1 || t2 == kNone || t2 < t1 || c == d) continue;
+      bool exists = false;
+      for (uint32_t t : vt_.of(c)) {
+        const Tri& tr = mesh_.triangles[t];
+        exists |= tr.v[0] == d || tr.v[1] == d || tr.v[2] == d;
+      }
+      if (exists) continue;
+      const Vec3& pa = mesh_.positions[a];
+      const Vec3& pb = mesh_.positions[b];
+      const Vec3& pc = mesh_.positions[c];
+      const Vec3& pd = mesh_.positions[d];
+      if (!(orient2d(pa, pd, pc) > minArea2_) || !(orient2d(pd, pb, pc) > minArea2_)) continue;
+      auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
+        if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
+        return triError_[t];
+      };
+      const TriError& e1 = cached(t1, pa, pb, pc);
+      const TriError& e2 = cached(t2, pb, pa, pd);
+      // The flip may not raise the quadrilateral's largest error. Equal is
+      // allowed: most useful flips move a sliver off the pixel that sets the
+      // maximum elsewhere in the quadrilateral; a pass visits every edge once,
+      // so flips back and forth are bounded by the number of passes.
+      const double limit = std::max(e1.max, e2.max);
+      TriError n1, n2;
+      if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) continue;
+      // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
+      mesh_.triangles[t1] = {{a, d, c}};
+      mesh_.triangles[t2] = {{d, b, c}};
+      triError_[t1] = n1;
+      triError_[t2] = n2;
+      auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
+        listScratch_.clear();
+        for (uint32_t t : vt_.of(v))
+          if (t != drop) listScratch_.push_back(t);
+        if (add != kNone) listScratch_.push_back(add);
+        vt_.assign(v, listScratch_);
+      };
+      relist(a, t2, kNone);
+      relist(b, t1, kNone);
+      relist(c, kNone, t2);
+      relist(d, kNone, t1);
+      for (uint32_t v : {a, b, c, d}) ++version_[v], flipped_[v] = 1;
+      ++flips;
+    }
+  }
+  return flips;
 }
 
 TileMesh Simplifier::compactResult() {
@@ -933,6 +1040,8 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   const std::size_t n = mesh_.positions.size();
   aliveTriangles_ = static_cast<int64_t>(mesh_.triangles.size());
   triAlive_.assign(mesh_.triangles.size(), 1);
+  triError_.assign(mesh_.triangles.size(), TriError{});
+  flipped_.assign(n, 0);
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);
@@ -970,6 +1079,25 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     if (targetReached()) break;
     heapStage(bound);
     lap(&stats_.heapSeconds);
+    // Flips, then the heap again on the retriangulated mesh, while flips
+    // make collapses possible.
+    for (int cycle = 0; cycle < opt_.flipCycles && opt_.method == SimplifyMethod::kImproved && !targetReached();
+         ++cycle) {
+      const int64_t before = aliveTriangles_;
+      std::fill(flipped_.begin(), flipped_.end(), 0);
+      int64_t flips = 0;
+      for (int k = 0; k < opt_.flipPasses; ++k) {
+        const int64_t f = flipPass();
+        flips += f;
+        if (f == 0) break;
+      }
+      stats_.edgeFlips += flips;
+      lap(&stats_.flipSeconds);
+      if (flips == 0) break;
+      heapStage(bound, true);
+      lap(&stats_.heapSeconds);
+      if (aliveTriangles_ == before) break;
+    }
   }
   TileMesh out = compactResult();
   lap(&stats_.setupSeconds);

@@ -59,6 +59,13 @@ struct SimplifyOptions {
   double predecimateFraction = 0.5;
   double predecimateRatioError = 0.5;       // metres (town 0.5 %: RMSE 0.61 at 0.05, 0.53 at 0.5, and 3x faster)
   double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
+  // Error-driven edge flips after each heap stage (kImproved only): up to
+  // flipPasses passes over the interior edges, each flip keeping the largest
+  // vertical error over its two triangles from growing, then the stage's heap
+  // runs again; up to flipCycles such rounds per stage, while they remove
+  // triangles. flipCycles = 0 disables.
+  int flipPasses = 1;
+  int flipCycles = 3;
 };
 
 struct SimplifyStats {
@@ -72,8 +79,9 @@ struct SimplifyStats {
   int64_t trianglesAfterPredecimation = 0;  // 0 when the pre-decimation did not run
   int64_t edgeEvaluations = 0;    // exact-heap edge evaluations (cost + flip test of every placement)
   int64_t pixelChecks = 0;        // pixel centres interpolated by the exact vertical checks
+  int64_t edgeFlips = 0;          // error-driven edge flips
   // Thread CPU seconds per phase (diagnostics: not deterministic).
-  double predecimateSeconds = 0, setupSeconds = 0, bucketSeconds = 0, heapSeconds = 0;
+  double predecimateSeconds = 0, setupSeconds = 0, bucketSeconds = 0, heapSeconds = 0, flipSeconds = 0;
 };
 
 // Simplifies the grid mesh `gridMesh` (as built by buildGridMesh(grid)) of
