@@ -14,10 +14,10 @@ Status prepareOutputFolder(const fs::path& dir, bool force, bool resume) {
                               ": folder is not empty and holds no previous landmesh run (use --force to write into it)");
     }
     if (previousRun && resume) {
-      for (const char* name : {"scene.wrl", "report.json", "preview.png"}) fs::remove(dir / name, ec);
+      for (const char* name : {"scene.wrl", "report.json", "preview.png", "tileset.json"}) fs::remove(dir / name, ec);
       fs::remove_all(dir / ".landmesh" / "tmp", ec);
     } else if (previousRun) {
-      for (const char* name : {"tiles", ".landmesh", "scene.wrl", "report.json", "preview.png"}) fs::remove_all(dir / name, ec);
+      for (const char* name : {"tiles", ".landmesh", "scene.wrl", "report.json", "preview.png", "tileset.json"}) fs::remove_all(dir / name, ec);
     }
   }
   fs::create_directories(dir / "tiles", ec);

@@ -6,7 +6,7 @@ namespace landmesh {
 
 Status parseFormats(const std::string& list, OutputFormats* out) {
   OutputFormats f;
-  f.vrml = f.obj = f.glb = false;
+  f.vrml = f.obj = f.glb = f.tiles3d = false;
   std::stringstream in(list);
   std::string item;
   int count = 0;
@@ -14,13 +14,12 @@ Status parseFormats(const std::string& list, OutputFormats* out) {
     if (item == "vrml") f.vrml = true;
     else if (item == "obj") f.obj = true;
     else if (item == "glb") f.glb = true;
-    else if (item == "3dtiles")
-      return Status::badInput("--formats: '" + item + "' is not implemented yet (available: vrml, obj, glb)");
+    else if (item == "3dtiles") f.glb = f.tiles3d = true;
     else
-      return Status::badInput("--formats: unknown format '" + item + "' (available: vrml, obj, glb)");
+      return Status::badInput("--formats: unknown format '" + item + "' (available: vrml, obj, glb, 3dtiles)");
     ++count;
   }
-  if (count == 0) return Status::badInput("--formats: empty list (available: vrml, obj, glb)");
+  if (count == 0) return Status::badInput("--formats: empty list (available: vrml, obj, glb, 3dtiles)");
   *out = f;
   return Status::ok();
 }
@@ -30,6 +29,7 @@ std::vector<std::string> formatNames(const OutputFormats& f) {
   if (f.vrml) names.push_back("vrml");
   if (f.obj) names.push_back("obj");
   if (f.glb) names.push_back("glb");
+  if (f.tiles3d) names.push_back("3dtiles");
   return names;
 }
 

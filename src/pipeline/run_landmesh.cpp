@@ -24,6 +24,7 @@
 
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/io/tile_formats.hpp"
+#include "landmesh/io/tileset_writer.hpp"
 #include "landmesh/pipeline/manifest.hpp"
 #include "landmesh/pipeline/seam_board.hpp"
 #include "output_folder.hpp"
@@ -88,6 +89,71 @@ Status writePreview(const RunContext& ctx) {
   std::string png;
   LANDMESH_RETURN_IF_ERROR(encodePng(rgb, g.width, g.height, &png));
   return writeFileAtomic(ctx.outDir / "preview.png", ctx.tmpDir, png);
+}
+
+// The context of 3D Tiles parent level L: tiles 2^L times larger in ground
+// extent, sampled 2^L times coarser (so each has as many sampled pixels as a
+// leaf), the error bound 2^L times larger, glb output under tiles/lodL.
+// A parent's core is exactly the union of its 2 x 2 children's cores.
+Status makeLevelContext(const RunContext& base, int level, RunContext* out) {
+  *out = base;
+  out->level = level;
+  const int64_t f = int64_t{1} << level;
+  out->config.tiling.sampling = base.config.tiling.sampling * f;
+  out->config.tiling.tileSize = base.plan.Cs * out->config.tiling.sampling;
+  out->config.simplifyOptions.maxError = base.config.simplifyOptions.maxError * static_cast<double>(f);
+  out->config.formats = OutputFormats{false, false, true, false};
+  LANDMESH_RETURN_IF_ERROR(makeTilePlan(base.dsm.width, base.dsm.height, out->config.tiling, &out->plan));
+  out->frame = makeRasterFrame(base.dsm, out->config.tiling.sampling);
+  out->tilesDir = base.tilesDir / ("lod" + std::to_string(level));
+  std::error_code ec;
+  std::filesystem::create_directories(out->tilesDir, ec);
+  if (ec) return Status::runtime("cannot create " + out->tilesDir.string() + ": " + ec.message());
+  return Status::ok();
+}
+
+// tileset.json over the leaves (level 0) and the parent levels.
+Status writeTileset(const RunContext& ctx, const std::vector<const RunContext*>& levelCtx,
+                    const std::vector<std::vector<TileResult>>& levels) {
+  std::vector<TilesetNode> nodes;
+  std::vector<std::vector<int>> nodeOf(levels.size());
+  for (std::size_t L = 0; L < levels.size(); ++L) {
+    const RunContext& lc = *levelCtx[L];
+    nodeOf[L].assign(levels[L].size(), -1);
+    for (std::size_t i = 0; i < levels[L].size(); ++i) {
+      const TileResult& r = levels[L][i];
+      if (!r.status.isOk() || r.files.empty()) continue;
+      const TileKey k = lc.plan.keyOf(static_cast<int64_t>(i));
+      TilesetNode n;
+      n.uri = "tiles/" + (L == 0 ? std::string() : "lod" + std::to_string(L) + "/") + k.name() + ".glb";
+      n.ground = lc.coreGround(k);
+      n.zmin = r.zmin;
+      n.zmax = r.zmax;
+      n.geometricError = L == 0 ? 0.0 : r.error.max;
+      if (L > 0) {
+        for (int64_t dr = 0; dr < 2; ++dr)
+          for (int64_t dc = 0; dc < 2; ++dc) {
+            const TileKey c{2 * k.row + dr, 2 * k.col + dc};
+            const RunContext& cc = *levelCtx[L - 1];
+            if (c.row >= cc.plan.Nh || c.col >= cc.plan.Nw) continue;
+            const int child = nodeOf[L - 1][static_cast<std::size_t>(cc.plan.indexOf(c))];
+            if (child < 0) continue;
+            n.children.push_back(child);
+            // A parent is never more exact than what it replaces.
+            n.geometricError = std::max(n.geometricError, nodes[static_cast<std::size_t>(child)].geometricError);
+            n.zmin = std::min(n.zmin, nodes[static_cast<std::size_t>(child)].zmin);
+            n.zmax = std::max(n.zmax, nodes[static_cast<std::size_t>(child)].zmax);
+          }
+      }
+      nodeOf[L][i] = static_cast<int>(nodes.size());
+      nodes.push_back(std::move(n));
+    }
+  }
+  if (nodes.empty() || nodeOf.back().empty() || nodeOf.back()[0] < 0)
+    return Status::runtime("tileset.json: the root tile was not built");
+  std::array<double, 16> transform;
+  LANDMESH_RETURN_IF_ERROR(localToEcefTransform(ctx.dsm, &transform));
+  return writeFileAtomic(ctx.outDir / "tileset.json", ctx.tmpDir, formatTileset(nodes, nodeOf.back()[0], transform));
 }
 
 }  // namespace
@@ -288,6 +354,39 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   if (totals.done() != tileCount && totals.fatalStatus().isOk()) {
     totals.fatal(Status::runtime("internal error: " + std::to_string(totals.done()) + " of " +
                                  std::to_string(tileCount) + " tiles left the graph"));
+  }
+  // 3D Tiles: parent levels, each a 2 x 2 coarser tiling, up to a single root.
+  std::vector<std::unique_ptr<RunContext>> levelContexts;
+  std::vector<std::vector<TileResult>> levelResults{totals.results()};
+  if (config.formats.tiles3d && totals.fatalStatus().isOk() && totals.failureStatus().isOk()) {
+    for (int level = 1; ctx.plan.Nw > 1 || ctx.plan.Nh > 1; ++level) {
+      auto lc = std::make_unique<RunContext>();
+      Status s = makeLevelContext(ctx, level, lc.get());
+      if (!s.isOk()) {
+        totals.fatal(s);
+        break;
+      }
+      RunTotals levelTotals(lc->plan);
+      Progress quietProgress(lc->plan.tileCount(), true);
+      std::vector<int64_t> all(static_cast<std::size_t>(lc->plan.tileCount()));
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int64_t>(i);
+      runGraph(*lc, all, {}, nullptr, levelTotals, quietProgress, tokens);
+      Status failed = levelTotals.failureStatus();
+      if (!failed.isOk()) {
+        totals.fatal(failed.withContext("3D Tiles level " + std::to_string(level)));
+        break;
+      }
+      levelResults.push_back(levelTotals.results());
+      const bool root = lc->plan.Nw == 1 && lc->plan.Nh == 1;
+      levelContexts.push_back(std::move(lc));
+      if (root) break;
+    }
+    if (totals.fatalStatus().isOk()) {
+      std::vector<const RunContext*> contexts{&ctx};
+      for (auto& lc : levelContexts) contexts.push_back(lc.get());
+      Status s = writeTileset(ctx, contexts, levelResults);
+      if (!s.isOk()) totals.fatal(s);
+    }
   }
   // The scene root lists the tiles that were written.
   if (config.formats.vrml && totals.fatalStatus().isOk()) {

@@ -45,6 +45,11 @@ Status RunTotals::fatalStatus() const {
   return fatal_;
 }
 
+std::vector<TileResult> RunTotals::results() const {
+  std::lock_guard lock(mutex_);
+  return results_;
+}
+
 std::size_t RunTotals::maxWaiting() const {
   std::lock_guard lock(mutex_);
   return maxWaiting_;

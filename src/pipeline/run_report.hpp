@@ -34,6 +34,8 @@ class RunTotals {
   // The per-tile list, and the run's aggregates into `report`.
   nlohmann::json tilesJson(nlohmann::json* report) const;
   std::size_t maxWaiting() const;
+  // Every tile's result (by tile index; default-constructed when absent).
+  std::vector<TileResult> results() const;
 
  private:
   mutable std::mutex mutex_;

@@ -162,6 +162,10 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   if (ctx.ortho && reader) {
     StageTimer timer(r.seconds.texture);
     auto [w, h] = textureSize(*ctx.ortho, core);
+    if (ctx.level > 0) {  // a parent level: the same texture size as a leaf, so coarser
+      w = std::max(1, (w + (1 << ctx.level) - 1) >> ctx.level);
+      h = std::max(1, (h + (1 << ctx.level) - 1) >> ctx.level);
+    }
     tw = w, th = h;
     Status st = reader->readTexture(core, w, h, &rgb);
     if (st.isOk()) st = encodeJpeg(rgb.data(), w, h, ctx.config.jpegQuality, &jpeg);
@@ -184,7 +188,7 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
   if (st.isOk() && ctx.config.formats.vrml) st = put(text.name + ".wrl", formatVrmlTile(mesh, uv, text));
   if (st.isOk() && ctx.config.formats.glb) st = put(text.name + ".glb", formatGlb(mesh, uv, &jpeg, text, GlbOptions()));
   // This tile's patch of preview.png, kept for the end of the run (and a resume).
-  if (st.isOk()) {
+  if (st.isOk() && ctx.level == 0) {
     const PreviewPatch patch = paintPreviewPatch(ctx.preview, core, mesh, uv, rgb.empty() ? nullptr : rgb.data(), tw, th);
     st = writeFileAtomic(ctx.outDir / ".landmesh" / "preview" / (text.name + ".patch"), ctx.tmpDir, encodePatch(patch));
   }

@@ -131,6 +131,34 @@ int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho) {
   return bytes;
 }
 
+Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m) {
+  *m = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  if (dsm.crsWkt.empty()) return Status::ok();
+  OGRSpatialReference src, geo;
+  src.importFromWkt(dsm.crsWkt.c_str());
+  src.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  geo.importFromEPSG(4326);
+  geo.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&src, &geo));
+  const double cx = (dsm.east() - dsm.west()) / 2, cy = (dsm.north() - dsm.south()) / 2;
+  double lon = dsm.west() + cx, lat = dsm.south() + cy;
+  if (!ct || !ct->Transform(1, &lon, &lat))
+    return Status::runtime("--dsm " + dsm.path + ": cannot transform its centre to longitude/latitude: " + gdalMessage());
+  const double kA = 6378137.0, kE2 = 6.69437999014e-3;  // WGS 84
+  const double phi = lat * M_PI / 180.0, lam = lon * M_PI / 180.0;
+  const double n = kA / std::sqrt(1 - kE2 * std::sin(phi) * std::sin(phi));
+  const double px = n * std::cos(phi) * std::cos(lam), py = n * std::cos(phi) * std::sin(lam);
+  const double pz = n * (1 - kE2) * std::sin(phi);
+  const double east[3] = {-std::sin(lam), std::cos(lam), 0};
+  const double north[3] = {-std::sin(phi) * std::cos(lam), -std::sin(phi) * std::sin(lam), std::cos(phi)};
+  const double up[3] = {std::cos(phi) * std::cos(lam), std::cos(phi) * std::sin(lam), std::sin(phi)};
+  // ECEF = P0 + E (x - cx) + N (y - cy) + U z
+  const double t[3] = {px - east[0] * cx - north[0] * cy, py - east[1] * cx - north[1] * cy,
+                       pz - east[2] * cx - north[2] * cy};
+  *m = {east[0], east[1], east[2], 0, north[0], north[1], north[2], 0, up[0], up[1], up[2], 0, t[0], t[1], t[2], 1};
+  return Status::ok();
+}
+
 RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling) {
   RasterFrame f;
   f.W = dsm.width;

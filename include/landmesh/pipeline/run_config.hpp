@@ -16,6 +16,7 @@ struct OutputFormats {
   bool vrml = true;  // DIR/scene.wrl + DIR/tiles/R_C.wrl
   bool obj = true;   // DIR/tiles/R_C.obj + .mtl
   bool glb = false;  // DIR/tiles/R_C.glb
+  bool tiles3d = false;  // DIR/tileset.json + coarser levels DIR/tiles/lodL/R_C.glb (implies glb)
 };
 
 // Parses a comma-separated list such as "vrml,obj". kBadInput naming

@@ -25,6 +25,7 @@ struct RunContext {
   std::filesystem::path outDir, tilesDir, tmpDir;
   double origin[3] = {0, 0, 0};  // DSM west, south, 0 (CRS units)
   PreviewGrid preview;           // preview.png's pixel grid
+  int level = 0;                 // 0: the run's tiles; L > 0: a 3D Tiles parent level (2^L coarser)
 
   // The core of tile k in the raster frame (metres, pixel edges).
   Rect coreGround(TileKey k) const;

@@ -58,6 +58,14 @@ Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho);
 // Leaves it alone when the user set GDAL_CACHEMAX. Returns the bytes set.
 int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho);
 
+// The column-major 4 x 4 matrix that takes the raster frame (x = E - west,
+// y = N - south, z = height, metres) to earth-centred, earth-fixed WGS 84
+// coordinates: the east-north-up frame at the raster's centre (through
+// GDAL/PROJ from the DSM's CRS), heights taken as they are in the DSM.
+// The identity when the DSM has no CRS. kRuntime when PROJ cannot
+// transform the centre.
+Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m);
+
 // The raster frame of a DSM for sampling rate s.
 RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling);
 

@@ -1,0 +1,74 @@
+// 3D Tiles output: a quadtree up to one root, georeferenced at the DSM's
+// real place, bounding volumes that contain their content.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace landmesh {
+namespace {
+
+using nlohmann::json;
+
+TEST(Tileset, BresseTilesetIsAGeoreferencedQuadtree) {
+  LANDMESH_REQUIRE_SHARED(dsm, "ign-bresse-village/dsm_050cm_holes.tif");
+  LANDMESH_REQUIRE_SHARED(ortho, "ign-bresse-village/ortho_rgb_050cm_filled.tif");
+  auto out = test::tempDir("tileset_bresse");
+  auto r = test::runLandmesh("run --quiet --tile-size 32 --overlap 2 --formats obj,3dtiles --dsm " + dsm + " --ortho " +
+                             ortho + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json t = json::parse(test::readText(out / "tileset.json"));
+  EXPECT_EQ(t["asset"]["version"], "1.1");
+  const json& root = t["root"];
+  // Root transform: east-north-up at the raster's centre, on the ellipsoid
+  // near Bresse (Lambert-93 x ~ 870 km, y ~ 6617 km: about 5.3 E, 46.6 N).
+  const json& m = root["transform"];
+  ASSERT_EQ(m.size(), 16u);
+  const double x = m[12], y = m[13], z = m[14];
+  const double lon = std::atan2(y, x) * 180 / M_PI, lat = std::atan2(z, std::hypot(x, y)) * 180 / M_PI;
+  EXPECT_NEAR(std::sqrt(x * x + y * y + z * z), 6.367e6, 2e4);
+  EXPECT_NEAR(lon, 5.3, 0.6);
+  EXPECT_NEAR(lat, 46.5, 0.6);
+  // Up axis is the ellipsoid normal there: nearly radial.
+  const double ux = m[8], uy = m[9], uz = m[10];
+  EXPECT_GT((ux * x + uy * y + uz * z) / std::sqrt(x * x + y * y + z * z), 0.99);
+  // Quadtree: 7 x 4 leaves (200 x 126 px, 32 px tiles) -> 4 x 2 -> 2 x 1 -> 1.
+  int leaves = 0, maxDepth = 0;
+  std::function<void(const json&, int, double)> walk = [&](const json& n, int depth, double parentError) {
+    maxDepth = std::max(maxDepth, depth);
+    const std::string uri = n["content"]["uri"];
+    EXPECT_TRUE(std::filesystem::exists(out / uri)) << uri;
+    EXPECT_LE(n["geometricError"].get<double>(), parentError + 1e-12);
+    const json& box = n["boundingVolume"]["box"];
+    ASSERT_EQ(box.size(), 12u);
+    if (!n.contains("children")) {
+      ++leaves;
+      EXPECT_EQ(n["geometricError"].get<double>(), 0.0);
+      // Every vertex of the leaf (its OBJ twin) lies inside the box.
+      const std::string obj = test::readText(out / (uri.substr(0, uri.size() - 4) + ".obj"));
+      std::stringstream in(obj);
+      for (std::string line; std::getline(in, line);) {
+        if (line.rfind("v ", 0) != 0) continue;
+        double vx, vy, vz;
+        std::sscanf(line.c_str(), "v %lf %lf %lf", &vx, &vy, &vz);
+        EXPECT_LE(std::abs(vx - box[0].get<double>()), box[3].get<double>() + 1e-6) << uri;
+        EXPECT_LE(std::abs(vy - box[1].get<double>()), box[7].get<double>() + 1e-6) << uri;
+        EXPECT_LE(std::abs(vz - box[2].get<double>()), box[11].get<double>() + 1e-6) << uri;
+      }
+      return;
+    }
+    EXPECT_LE(n["children"].size(), 4u);
+    EXPECT_GT(n["geometricError"].get<double>(), 0.0);
+    for (const json& c : n["children"]) walk(c, depth + 1, n["geometricError"].get<double>());
+  };
+  walk(root, 0, t["geometricError"].get<double>());
+  EXPECT_EQ(leaves, 28);
+  EXPECT_EQ(maxDepth, 3);
+  EXPECT_TRUE(std::filesystem::exists(out / "tiles" / "lod3" / "0_0.glb"));
+}
+
+}  // namespace
+}  // namespace landmesh
