@@ -121,12 +121,12 @@ Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho) {
 int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho) {
   registerGdalOnce();
   if (CPLGetConfigOption("GDAL_CACHEMAX", nullptr) != nullptr) return GDALGetCacheMax64();
-  auto rowBytes = [](const RasterInfo& r, int bytesPerPixel) {
-    return static_cast<int64_t>(std::max(r.blockHeight, 1)) * r.width * bytesPerPixel;
-  };
-  int64_t need = 3 * rowBytes(dsm, 4);
-  if (ortho) need += 3 * rowBytes(*ortho, 3);
-  const int64_t bytes = std::clamp<int64_t>(need, int64_t{64} << 20, int64_t{512} << 20);
+  (void)dsm;
+  (void)ortho;
+  // A fixed budget, so that memory does not grow with the raster's width
+  // either: blocks of a window's overlap rows that were evicted are read
+  // again (from the operating system's file cache, usually).
+  const int64_t bytes = int64_t{64} << 20;
   GDALSetCacheMax64(bytes);
   return bytes;
 }

@@ -52,10 +52,10 @@ Status inspectRaster(const std::string& path, const std::string& option, RasterI
 // overlaps the DSM. kBadInput with one line naming the file otherwise.
 Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho);
 
-// Bounds GDAL's block cache (default: 5 % of RAM, which grows with the
-// raster) to what the row-major tile order needs: about three rows of
-// blocks of both rasters across the full width, clamped to [64, 512] MB.
-// Leaves it alone when the user set GDAL_CACHEMAX. Returns the bytes set.
+// Bounds GDAL's block cache (default: 5 % of RAM, filled as the raster is
+// read) to a fixed 64 MB, so that peak memory depends on neither the
+// raster's height nor its width. Leaves it alone when the user set
+// GDAL_CACHEMAX. Returns the bytes set.
 int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho);
 
 // The column-major 4 x 4 matrix that takes the raster frame (x = E - west,
