@@ -257,6 +257,8 @@ class Simplifier {
   std::vector<BlockPlane> blocks_;
   int blocksX_ = 0, blocksY_ = 0;
   mutable std::vector<uint8_t> clearScratch_;
+  mutable std::vector<uint32_t> witness_;  // per vertex: the pixel that refused its last removal, or kNone
+  mutable uint32_t violation_ = kNone;     // the pixel that made the last triangleWithin fail
 
   std::vector<Quadric> quadric_;
   std::vector<ColorMoments> color_;
@@ -513,12 +515,33 @@ bool Simplifier::fanStaysValid(const Plan& p) const {
 // Exact: every valid pixel centre under a changed triangle is interpolated
 // on it. The changed triangles cover exactly the union of the old
 // triangles around the edge (the collapse keeps the outline of that star).
+// The pixel that refused the last plan removing the same vertex is tried
+// first (a cheap early reject: retries mostly fail on the same pixel); it
+// only rejects when it lies inside a new triangle (closed, without the
+// rasteriser's tolerance, so the full scan would visit it too).
 bool Simplifier::verticalErrorWithin(const Plan& p, double bound) const {
   if (bound == kInf) return true;
   const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
-  return forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+  const uint32_t w = witness_.empty() ? kNone : witness_[p.removed];
+  if (w != kNone) {
+    const int col = int(w % uint32_t(grid_.width)), row = int(w / uint32_t(grid_.width));
+    const Vec3 q{grid_.xs[col], grid_.ys[row], 0};
+    const double z = grid_.z[w];
+    const bool refused = !forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+      if (!(orient2d(a, b, q) >= 0 && orient2d(b, c, q) >= 0 && orient2d(c, a, q) >= 0)) return true;
+      return !(std::fabs(planeOf(a, b, c).at(q.x, q.y) - z) > limit);
+    });
+    if (refused) {
+      ++stats_.witnessRejects;
+      return false;
+    }
+  }
+  violation_ = kNone;
+  const bool ok = forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     return triangleWithin(a, b, c, limit);
   });
+  if (!ok && !witness_.empty()) witness_[p.removed] = violation_;
+  return ok;
 }
 
 void Simplifier::buildBlockPlanes() {
@@ -586,7 +609,13 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
       worst = d > worst ? d : worst;
     }
     stats_.pixelChecks += colHi - colLo + 1;
-    return worst <= limit;
+    if (worst <= limit) return true;
+    for (int col = colLo; col <= colHi; ++col)
+      if (std::fabs(plane.at(xs[col], y) - zr[col]) > limit) {
+        violation_ = uint32_t(std::size_t(row) * w + col);
+        break;
+      }
+    return false;
   };
   const double xmin = std::min({a.x, b.x, c.x}), xmax = std::max({a.x, b.x, c.x});
   const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
@@ -1042,6 +1071,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   triAlive_.assign(mesh_.triangles.size(), 1);
   triError_.assign(mesh_.triangles.size(), TriError{});
   flipped_.assign(n, 0);
+  witness_.assign(n, kNone);
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);

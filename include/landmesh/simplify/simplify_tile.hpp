@@ -80,6 +80,7 @@ struct SimplifyStats {
   int64_t edgeEvaluations = 0;    // exact-heap edge evaluations (cost + flip test of every placement)
   int64_t pixelChecks = 0;        // pixel centres interpolated by the exact vertical checks
   int64_t edgeFlips = 0;          // error-driven edge flips
+  int64_t witnessRejects = 0;     // collapses refused by the pixel that refused the vertex's last one, without a scan
   // Thread CPU seconds per phase (diagnostics: not deterministic).
   double predecimateSeconds = 0, setupSeconds = 0, bucketSeconds = 0, heapSeconds = 0, flipSeconds = 0;
 };
