@@ -201,6 +201,15 @@ TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
   const std::string gray = writeRaster(dir / "gray.tif", 1, 2154, 870000, 6617000);
   const std::string twoBands = writeRaster(dir / "two.tif", 2, 2154, 870000, 6617000);
   { std::ofstream(dir / "text.tif") << "this is not a raster\n"; }
+  {  // a complex-typed DSM and a rotated one
+    GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+    GDALDataset* c = drv->Create((dir / "complex.tif").c_str(), 8, 8, 1, GDT_CInt16, nullptr);
+    GDALClose(c);
+    GDALDataset* r = drv->Create((dir / "rotated.tif").c_str(), 8, 8, 1, GDT_Float32, nullptr);
+    double gt[6] = {870000, 0.5, 0.1, 6617000, 0.1, -0.5};
+    r->SetGeoTransform(gt);
+    GDALClose(r);
+  }
   const std::string out = " --out " + (dir / "out").string();
   struct Case {
     std::string args, mustName;
@@ -214,6 +223,10 @@ TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
       {"run --dsm " + dsm + " --ortho " + gray + out, "gray.tif"},
       {"run --dsm " + twoBands + out, "two.tif"},
       {"run --dsm " + dsm + " --sampling 0" + out, "--sampling"},
+      {"run --dsm " + (dir / "complex.tif").string() + out, "not a real number type"},
+      {"run --dsm " + (dir / "rotated.tif").string() + out, "rotated"},
+      {"run --dsm " + dsm + " --overlap -1" + out, "--overlap"},
+      {"run --dsm " + dsm + " --threads -2" + out, "--threads"},
       {"run --dsm " + dsm + " --formats vrml,png" + out, "--formats"},
       {"run --dsm " + dsm + " --max-error -1" + out, "--max-error"},
       {"run --dsm " + dsm + " --ratio 2" + out, "--ratio"},
