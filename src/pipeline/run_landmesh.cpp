@@ -403,6 +403,17 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   outcome->report = buildReport(ctx, totals, threads, tokens, seconds);
+  if (config.formats.tiles3d) {
+    nlohmann::json levels = nlohmann::json::array();
+    for (std::size_t L = 1; L < levelResults.size(); ++L) {
+      int64_t tris = 0;
+      double maxError = 0;
+      for (const TileResult& r : levelResults[L]) tris += r.trianglesOut, maxError = std::max(maxError, r.error.max);
+      levels.push_back({{"level", L}, {"tiles", levelResults[L].size()}, {"triangles", tris}, {"max_error", maxError},
+                        {"sampling", levelContexts[L - 1]->config.tiling.sampling}});
+    }
+    outcome->report["lod_levels"] = levels;
+  }
   Status reportStatus =
       writeFileAtomic(ctx.outDir / "report.json", ctx.tmpDir, outcome->report.dump(2) + "\n");
   outcome->summary = summaryLine(ctx, totals, seconds);
