@@ -25,6 +25,7 @@
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/io/tile_formats.hpp"
 #include "landmesh/io/tileset_writer.hpp"
+#include "landmesh/io/viewer_page.hpp"
 #include "landmesh/pipeline/manifest.hpp"
 #include "landmesh/pipeline/seam_board.hpp"
 #include "output_folder.hpp"
@@ -385,6 +386,8 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
       std::vector<const RunContext*> contexts{&ctx};
       for (auto& lc : levelContexts) contexts.push_back(lc.get());
       Status s = writeTileset(ctx, contexts, levelResults);
+      if (s.isOk())  // a browser viewer of tileset.json
+        s = writeFileAtomic(ctx.outDir / "index.html", ctx.tmpDir, formatViewerPage(ctx.outDir.filename().string()));
       if (!s.isOk()) totals.fatal(s);
     }
   }

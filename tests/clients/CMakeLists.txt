@@ -2,7 +2,8 @@
 # Khronos glTF-Validator on the .glb tiles and their quantized / meshopt
 # variants, glTF-Transform vs three.js VRMLLoader (each glb agrees with its
 # wrl), three.js VRMLLoader on the .wrl tiles and scene.wrl, view3dscene rendering scene.wrl under Xvfb, assimp on
-# the OBJ tiles. install_clients.sh installs them (Debian + npm packages)
+# the OBJ tiles, headless Chromium + three.js + 3DTilesRendererJS on
+# tileset.json and index.html (LOD switch, containment, geographic place). install_clients.sh installs them (Debian + npm packages)
 # into $LANDMESH_CLIENTS (default /tmp/landmesh-clients); a test is SKIPPED
 # (exit 77, reason printed) only when they cannot be installed here, and
 # FAILS when a client reports a problem.
@@ -35,6 +36,19 @@ function(landmesh_client_checks name)
     set_tests_properties(clients.${name}.${client} PROPERTIES LABELS clients SKIP_RETURN_CODE 77 TIMEOUT 600
                          FIXTURES_REQUIRED "landmesh_clients;landmesh_run_${name}")
   endforeach()
+  # The browser check of tileset.json + index.html; the DSM gives the expected place.
+  if(ARGV1 STREQUAL "synth")
+    set(_tileset_opts --dsm ${_outputs}/${name}-input/dsm.tif --textured)
+  else()
+    set(_tileset_opts --dsm ${ARGV2})
+    if(ARGC GREATER 3 AND NOT ARGV3 STREQUAL "-")
+      list(APPEND _tileset_opts --textured)
+    endif()
+  endif()
+  add_test(NAME clients.${name}.tileset
+           COMMAND ${LANDMESH_BASH} ${_here}/check_outputs.sh --no-install --client tileset ${_tileset_opts} ${_outputs}/${name})
+  set_tests_properties(clients.${name}.tileset PROPERTIES LABELS clients SKIP_RETURN_CODE 77 TIMEOUT 600
+                       FIXTURES_REQUIRED "landmesh_clients;landmesh_run_${name}")
 endfunction()
 
 # Synthetic town, 1024 x 768 at 0.2 m, 4 x 3 tiles, textured.

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Opens a landmesh output folder with real third-party clients.
-# Usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR
+# Usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|tileset|all]
+#                         [--dsm DSM.tif] [--textured] OUTDIR
 #   gltf         Khronos glTF-Validator on every tiles/*.glb and variants/*.glb
 #                (meshopt ones also decoded and validated again)
 #   glb-vs-vrml  each glb (glTF-Transform) agrees with its tile's wrl (three.js):
@@ -13,6 +14,11 @@
 #   assimp       assimp imports every tiles/*.obj (+ .mtl) with its
 #                ValidateDataStructure step: no error or warning, faces,
 #                textures present
+#   tileset      Chromium (SwiftShader WebGL) + three.js + 3DTilesRendererJS on
+#                tileset.json and index.html (tileset_check.mjs: containment,
+#                textures, non-blank views, LOD switch far -> near, with --dsm the
+#                geographic place via gdaltransform; screenshots kept in
+#                OUTDIR/.landmesh/clients/); --textured: every tile textured
 # The clients are installed first by install_clients.sh (fast when present)
 # into $LANDMESH_CLIENTS (default /tmp/landmesh-clients); with --no-install
 # (CTest, where the clients.install fixture did it) they must be there.
@@ -25,9 +31,17 @@ client=all
 install=(bash "$here/install_clients.sh")
 if [ "${1:-}" = --no-install ]; then install+=(--check); shift; fi
 if [ "${1:-}" = --client ]; then client=${2:-}; shift 2; fi
+tileset_opts=()
+while [ $# -gt 1 ]; do
+  case "$1" in
+    --dsm) tileset_opts+=(--dsm "$2"); shift 2 ;;
+    --textured) tileset_opts+=(--textured); shift ;;
+    *) break ;;
+  esac
+done
 out=${1:-}
-case "$client" in gltf|glb-vs-vrml|vrml|view3dscene|assimp|all) ;; *) echo "check_outputs: unknown client '$client'" >&2; exit 2;; esac
-[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|all] OUTDIR" >&2; exit 2; }
+case "$client" in gltf|glb-vs-vrml|vrml|view3dscene|assimp|tileset|all) ;; *) echo "check_outputs: unknown client '$client'" >&2; exit 2;; esac
+[ -n "$out" ] && [ $# -eq 1 ] || { echo "usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|tileset|all] [--dsm DSM] [--textured] OUTDIR" >&2; exit 2; }
 [ -d "$out/tiles" ] || { echo "check_outputs: $out/tiles does not exist (did the landmesh run fail?)" >&2; exit 1; }
 out=$(cd "$out" && pwd)
 dest="${LANDMESH_CLIENTS:-/tmp/landmesh-clients}"
@@ -132,13 +146,20 @@ check_assimp() {
   echo "  assimp: $((${#objs[@]} - bad)) of ${#objs[@]} obj files OK"
 }
 
+check_tileset() {
+  [ -f "$out/tileset.json" ] || { fail "no tileset.json in $out (run with --formats ...,3dtiles)"; return; }
+  echo "== Chromium + three.js + 3DTilesRendererJS: $out/tileset.json, index.html"
+  (cd "$dest" && timeout 400 node tileset_check.mjs "${tileset_opts[@]}" "$out") || rc=1
+}
+
 case "$client" in
   gltf) check_gltf ;;
   glb-vs-vrml) check_glb_vs_vrml ;;
   vrml) check_vrml ;;
   view3dscene) check_view3dscene ;;
   assimp) check_assimp ;;
-  all) check_gltf; check_glb_vs_vrml; check_vrml; check_view3dscene; check_assimp ;;
+  tileset) check_tileset ;;
+  all) check_gltf; check_glb_vs_vrml; check_vrml; check_view3dscene; check_assimp; check_tileset ;;
 esac
 [ $rc -eq 0 ] && echo "check_outputs: $client: PASS ($out)" || echo "check_outputs: $client: FAIL ($out)"
 exit $rc

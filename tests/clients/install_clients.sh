@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Installs the third-party clients the `clients` tests open landmesh's outputs
-# with: Debian packages (view3dscene, Xvfb, assimp, ImageMagick) and npm
-# packages (Khronos glTF-Validator, three.js, glTF-Transform + meshoptimizer
-# to decode EXT_meshopt_compression) into DEST.
+# with: Debian packages (view3dscene, Xvfb, assimp, ImageMagick, Chromium +
+# a font for the browser check, gdal-bin for gdaltransform) and npm packages
+# (Khronos glTF-Validator, three.js, glTF-Transform + meshoptimizer to decode
+# EXT_meshopt_compression, 3DTilesRendererJS, playwright-core to drive the
+# Debian Chromium) into DEST.
 #
 # Usage: install_clients.sh [--check] [DEST]   (DEST default: $LANDMESH_CLIENTS
 #                                               or /tmp/landmesh-clients)
@@ -12,7 +14,7 @@
 # Time bounded: apt-get and npm each get LANDMESH_CLIENTS_TIMEOUT seconds
 # (default 420). Needs root (or password-less sudo) only when a Debian
 # package is missing, and the npm registry only when an npm package is.
-# No browser is downloaded.
+# No browser is downloaded (playwright-core drives /usr/bin/chromium).
 #
 # Exit status: 0 ready; 77 the clients cannot be installed here (the reason
 # is printed and kept in DEST/unavailable.txt, tests then report SKIP);
@@ -22,10 +24,10 @@ check_only=0
 if [ "${1:-}" = --check ]; then check_only=1; shift; fi
 dest="${1:-${LANDMESH_CLIENTS:-/tmp/landmesh-clients}}"
 limit="${LANDMESH_CLIENTS_TIMEOUT:-420}"
-apt_packages=(xvfb xauth view3dscene assimp-utils imagemagick)
+apt_packages=(xvfb xauth view3dscene assimp-utils imagemagick chromium fonts-dejavu-core gdal-bin)
 # Pinned so that a check means the same thing tomorrow.
 npm_packages=(gltf-validator@2.0.0-dev.3.10 three@0.187.0 @gltf-transform/core@4.5.1
-  @gltf-transform/extensions@4.5.1 meshoptimizer@1.3.0)
+  @gltf-transform/extensions@4.5.1 meshoptimizer@1.3.0 3d-tiles-renderer@0.5.3 playwright-core@1.65.2)
 stamp_text="${apt_packages[*]} | ${npm_packages[*]}"
 
 mkdir -p "$dest" || { echo "install_clients: cannot create $dest" >&2; exit 77; }
@@ -43,7 +45,7 @@ missing_apt() {
 
 # Fast path: same package list already installed.
 if [ -f "$dest/installed.txt" ] && [ "$(cat "$dest/installed.txt")" = "$stamp_text" ] &&
-   [ -z "$(missing_apt)" ] && [ -d "$dest/node_modules/gltf-validator" ]; then
+   [ -z "$(missing_apt)" ] && [ -d "$dest/node_modules/gltf-validator" ] && [ -d "$dest/node_modules/3d-tiles-renderer" ]; then
   rm -f "$dest/unavailable.txt"
   exit 0
 fi

@@ -3,7 +3,7 @@
 # Usage: make_outputs.sh [--variants TOOL] LANDMESH OUTDIR synth WIDTH HEIGHT [RUN OPTIONS...]
 #        make_outputs.sh [--variants TOOL] LANDMESH OUTDIR data DSM [ORTHO|-] [RUN OPTIONS...]
 # `synth` first writes a synthetic town (landmesh synth) into OUTDIR-input.
-# Runs `landmesh run --formats vrml,obj,glb` into OUTDIR (removed first).
+# Runs `landmesh run --formats vrml,obj,glb,3dtiles` into OUTDIR (removed first).
 # --variants TOOL: then TOOL OUTDIR writes OUTDIR/variants/*.glb (quantized,
 # meshopt: landmesh_glb_variants).
 # Exit status: landmesh's (0 done), 2 on bad usage.
@@ -26,6 +26,6 @@ case "$kind" in
   *) echo "make_outputs: unknown kind '$kind'" >&2; exit 2 ;;
 esac
 t0=$(date +%s.%N)
-"$bin" run --quiet "${inputs[@]}" --out "$out" --formats vrml,obj,glb "$@"
+"$bin" run --quiet "${inputs[@]}" --out "$out" --formats vrml,obj,glb,3dtiles "$@"
 echo "make_outputs: $out ($(ls "$out/tiles" | wc -l) files in tiles/, $(echo "$(date +%s.%N) - $t0" | bc) s)"
 [ -z "$variants" ] || "$variants" "$out"
