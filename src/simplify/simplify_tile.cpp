@@ -1111,8 +1111,12 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     lap(&stats_.heapSeconds);
     // Flips, then the heap again on the retriangulated mesh, while flips
     // make collapses possible.
-    for (int cycle = 0; cycle < opt_.flipCycles && opt_.method == SimplifyMethod::kImproved && !targetReached();
-         ++cycle) {
+    // Error mode: at the final bound only (the one the result must meet;
+    // rounds at smaller bounds cost more than they save on the real DSMs).
+    // Ratio mode: at every stage (the stage that reaches the target is not
+    // known in advance).
+    const int cycles = ratioMode ? opt_.ratioFlipCycles : (bound == bounds.back() ? opt_.flipCycles : 0);
+    for (int cycle = 0; cycle < cycles && opt_.method == SimplifyMethod::kImproved && !targetReached(); ++cycle) {
       const int64_t before = aliveTriangles_;
       std::fill(flipped_.begin(), flipped_.end(), 0);
       int64_t flips = 0;
@@ -1126,7 +1130,9 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
       if (flips == 0) break;
       heapStage(bound, true);
       lap(&stats_.heapSeconds);
-      if (aliveTriangles_ == before) break;
+      // Another round only while they pay: each one re-tries the collapses
+      // around every flipped edge.
+      if (double(before - aliveTriangles_) < opt_.flipMinGain * double(before)) break;
     }
   }
   TileMesh out = compactResult();

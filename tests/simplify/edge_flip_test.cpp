@@ -1,5 +1,5 @@
-// The error-driven edge flips of simplifyTile (SimplifyOptions::flipCycles)
-// and the row-span rasteriser the exact checks use.
+// The error-driven edge flips of simplifyTile (SimplifyOptions::flipCycles,
+// ratioFlipCycles) and the row-span rasteriser the exact checks use.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -67,7 +67,7 @@ TEST(SimplifyEdgeFlips, RatioModeErrorDoesNotGrow) {
   o.ratio = 0.01;
   const TileMesh out = simplifyTile(g, in, o);
   expectTileInvariants(in, out, g);
-  o.flipCycles = 0;
+  o.ratioFlipCycles = 0;
   const TileMesh plain = simplifyTile(g, in, o);
   EXPECT_NEAR(double(out.triangles.size()), double(plain.triangles.size()), 2);
   const VerticalError e = measureVerticalError(out, g, windowRect(g));

@@ -59,13 +59,19 @@ struct SimplifyOptions {
   double predecimateFraction = 0.5;
   double predecimateRatioError = 0.5;       // metres (town 0.5 %: RMSE 0.61 at 0.05, 0.53 at 0.5, and 3x faster)
   double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
-  // Error-driven edge flips after each heap stage (kImproved only): up to
-  // flipPasses passes over the interior edges, each flip keeping the largest
-  // vertical error over its two triangles from growing, then the stage's heap
-  // runs again; up to flipCycles such rounds per stage, while they remove
-  // triangles. flipCycles = 0 disables.
+  // Error-driven edge flips (kImproved only): a pass over the interior
+  // edges flips every edge whose two triangles form a convex quadrilateral
+  // and whose other diagonal does not raise the largest vertical error over
+  // them; then the heap runs again from the flipped vertices. Up to
+  // flipPasses passes per round, rounds repeated while one removes at least
+  // flipMinGain of the triangles: up to flipCycles rounds at the final bound
+  // in error mode, ratioFlipCycles after every stage in ratio mode. 0
+  // disables. (Town 512^2 at 0.5 m: 9.3k -> 5.3k triangles; at 0.5 %: RMSE
+  // 0.61 -> 0.44 m, max 6.4 -> 3.2 m.)
   int flipPasses = 1;
-  int flipCycles = 3;
+  int flipCycles = 6;
+  int ratioFlipCycles = 3;
+  double flipMinGain = 0.01;
 };
 
 struct SimplifyStats {
