@@ -359,7 +359,10 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   // 3D Tiles: parent levels, each a 2 x 2 coarser tiling, up to a single root.
   std::vector<std::unique_ptr<RunContext>> levelContexts;
   std::vector<std::vector<TileResult>> levelResults{totals.results()};
-  if (config.formats.tiles3d && totals.fatalStatus().isOk() && totals.failureStatus().isOk()) {
+  // Scene-wide files only describe complete runs: after a tile failed, the
+  // report lists it and a --resume writes them.
+  const bool complete = totals.fatalStatus().isOk() && totals.failureStatus().isOk();
+  if (config.formats.tiles3d && complete) {
     for (int level = 1; ctx.plan.Nw > 1 || ctx.plan.Nh > 1; ++level) {
       auto lc = std::make_unique<RunContext>();
       Status s = makeLevelContext(ctx, level, lc.get());
@@ -392,7 +395,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     }
   }
   // The scene root lists the tiles that were written.
-  if (config.formats.vrml && totals.fatalStatus().isOk()) {
+  if (config.formats.vrml && complete && totals.fatalStatus().isOk()) {
     SceneBounds bounds{ctx.frame.widthMetres(), ctx.frame.heightMetres(), totals.zmin(), totals.zmax()};
     Status s = writeFileAtomic(ctx.outDir / "scene.wrl", ctx.tmpDir,
                                formatVrmlScene(totals.writtenTileNames(), bounds,
@@ -400,7 +403,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
                                                    std::to_string(ctx.origin[1]) + " 0 (x = E - x0, y up, z = -(N - y0))"));
     if (!s.isOk()) totals.fatal(s);
   }
-  if (totals.fatalStatus().isOk()) {
+  if (complete && totals.fatalStatus().isOk()) {
     Status s = writePreview(ctx);
     if (!s.isOk()) totals.fatal(s);
   }

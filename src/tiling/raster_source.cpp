@@ -140,22 +140,40 @@ Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m) {
   geo.importFromEPSG(4326);
   geo.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
   std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&src, &geo));
-  const double cx = (dsm.east() - dsm.west()) / 2, cy = (dsm.north() - dsm.south()) / 2;
-  double lon = dsm.west() + cx, lat = dsm.south() + cy;
-  if (!ct || !ct->Transform(1, &lon, &lat))
+  if (!ct) return Status::runtime("--dsm " + dsm.path + ": no transformation from its CRS to WGS 84: " + gdalMessage());
+  // ECEF (WGS 84, height 0) of a raster-frame point.
+  auto ecef = [&](double x, double y, double out[3]) {
+    double lon = dsm.west() + x, lat = dsm.south() + y;
+    if (!ct->Transform(1, &lon, &lat)) return false;
+    const double kA = 6378137.0, kE2 = 6.69437999014e-3;
+    const double phi = lat * M_PI / 180.0, lam = lon * M_PI / 180.0;
+    const double n = kA / std::sqrt(1 - kE2 * std::sin(phi) * std::sin(phi));
+    out[0] = n * std::cos(phi) * std::cos(lam);
+    out[1] = n * std::cos(phi) * std::sin(lam);
+    out[2] = n * (1 - kE2) * std::sin(phi);
+    return true;
+  };
+  // The affine map that best matches the projection at the centre: its
+  // columns are the ECEF images of one grid metre east and north (central
+  // differences over 100 m: meridian convergence and scale factor included)
+  // and the ellipsoid's unit normal for heights.
+  const double cx = (dsm.east() - dsm.west()) / 2, cy = (dsm.north() - dsm.south()) / 2, d = 50.0;
+  double p0[3], pe[3], pw[3], pn[3], ps[3];
+  if (!ecef(cx, cy, p0) || !ecef(cx + d, cy, pe) || !ecef(cx - d, cy, pw) || !ecef(cx, cy + d, pn) ||
+      !ecef(cx, cy - d, ps))
     return Status::runtime("--dsm " + dsm.path + ": cannot transform its centre to longitude/latitude: " + gdalMessage());
-  const double kA = 6378137.0, kE2 = 6.69437999014e-3;  // WGS 84
-  const double phi = lat * M_PI / 180.0, lam = lon * M_PI / 180.0;
-  const double n = kA / std::sqrt(1 - kE2 * std::sin(phi) * std::sin(phi));
-  const double px = n * std::cos(phi) * std::cos(lam), py = n * std::cos(phi) * std::sin(lam);
-  const double pz = n * (1 - kE2) * std::sin(phi);
-  const double east[3] = {-std::sin(lam), std::cos(lam), 0};
-  const double north[3] = {-std::sin(phi) * std::cos(lam), -std::sin(phi) * std::sin(lam), std::cos(phi)};
-  const double up[3] = {std::cos(phi) * std::cos(lam), std::cos(phi) * std::sin(lam), std::sin(phi)};
-  // ECEF = P0 + E (x - cx) + N (y - cy) + U z
-  const double t[3] = {px - east[0] * cx - north[0] * cy, py - east[1] * cx - north[1] * cy,
-                       pz - east[2] * cx - north[2] * cy};
-  *m = {east[0], east[1], east[2], 0, north[0], north[1], north[2], 0, up[0], up[1], up[2], 0, t[0], t[1], t[2], 1};
+  double ex[3], ny[3], up[3];
+  for (int k = 0; k < 3; ++k) ex[k] = (pe[k] - pw[k]) / (2 * d), ny[k] = (pn[k] - ps[k]) / (2 * d);
+  // Ellipsoid normal at p0 from its geodetic latitude/longitude.
+  {
+    double lon = dsm.west() + cx, lat = dsm.south() + cy;
+    ct->Transform(1, &lon, &lat);
+    const double phi = lat * M_PI / 180.0, lam = lon * M_PI / 180.0;
+    up[0] = std::cos(phi) * std::cos(lam), up[1] = std::cos(phi) * std::sin(lam), up[2] = std::sin(phi);
+  }
+  // ECEF = p0 + ex (x - cx) + ny (y - cy) + up z
+  const double t[3] = {p0[0] - ex[0] * cx - ny[0] * cy, p0[1] - ex[1] * cx - ny[1] * cy, p0[2] - ex[2] * cx - ny[2] * cy};
+  *m = {ex[0], ex[1], ex[2], 0, ny[0], ny[1], ny[2], 0, up[0], up[1], up[2], 0, t[0], t[1], t[2], 1};
   return Status::ok();
 }
 

@@ -39,7 +39,7 @@ for (const arg of args) {
   const scene = new VRMLLoader().parse(fs.readFileSync(wrlFile, 'utf8'), path.dirname(path.resolve(wrlFile)) + '/');
   scene.updateMatrixWorld(true);
   const grid = new Map(); // (x, z) in mm -> [[x, y, z, u, v], ...] (vertices 1 mm apart exist near seams)
-  let wrlTris = 0, wrlBackFacing = 0;
+  let wrlTris = 0, wrlBackFacing = 0, wrlFloatSlivers = 0;
   scene.traverse((o) => {
     if (!o.isMesh) return;
     const pos = o.geometry.getAttribute('position'), uv = o.geometry.getAttribute('uv');
@@ -47,7 +47,14 @@ for (const arg of args) {
     for (let i = 0; i + 2 < pos.count; i += 3) {
       const t = [corner(i), corner(i + 1), corner(i + 2)];
       wrlTris++;
-      if (!(upward(...t) > 0)) wrlBackFacing++;
+      if (!(upward(...t) > 0)) {
+        // three.js holds the text's coordinates as float32: a sliver whose
+        // footprint is below what float32 rounding can change may come out
+        // clockwise. The exact (double) check is landmesh's own evaluator.
+        const maxAbs = Math.max(...t.flat().map(Math.abs));
+        const perimeter = [0, 1, 2].reduce((sum, k) => sum + Math.hypot(t[(k + 1) % 3][0] - t[k][0], t[(k + 1) % 3][2] - t[k][2]), 0);
+        if (Math.abs(upward(...t)) > 4 * maxAbs * 2 ** -23 * perimeter) wrlBackFacing++; else wrlFloatSlivers++;
+      }
       for (let k = 0; k < 3; k++) {
         const p = t[k];
         const key = `${Math.round(p[0] / MM)},${Math.round(p[2] / MM)}`;
@@ -106,7 +113,8 @@ for (const arg of args) {
   if (far) problems.push(`${far} glb vertices farther than 1 mm from every VRML vertex (worst ${worst.toFixed(4)} m)`);
   if (badUv) problems.push(`${badUv} glb texture coordinates are not (u, 1 - v) of the VRML ones (worst ${worstUv.toExponential(2)})`);
   if (glbBackFacing) problems.push(`${glbBackFacing} glb triangles face down (clockwise seen from +y) beyond what the position error explains`);
-  if (wrlBackFacing) problems.push(`${wrlBackFacing} VRML triangles face down (clockwise seen from +y)`);
+  if (wrlBackFacing) problems.push(`${wrlBackFacing} VRML triangles face down (clockwise seen from +y) beyond float32 rounding`);
+  if (wrlFloatSlivers) console.log(`${wrlFile}: ${wrlFloatSlivers} sub-float32 slivers read clockwise by three.js (not counted)`);
   const ok = problems.length === 0;
   if (!ok) failed = true;
   console.log(`${glbFile} vs ${path.basename(wrlFile)}: ${ok ? 'OK' : 'FAIL'} tris=${glbTris} worst position ${(worst * 1000).toFixed(3)} mm, worst uv ${worstUv.toExponential(2)}` +

@@ -60,9 +60,11 @@ int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho);
 
 // The column-major 4 x 4 matrix that takes the raster frame (x = E - west,
 // y = N - south, z = height, metres) to earth-centred, earth-fixed WGS 84
-// coordinates: the east-north-up frame at the raster's centre (through
-// GDAL/PROJ from the DSM's CRS), heights taken as they are in the DSM.
-// The identity when the DSM has no CRS. kRuntime when PROJ cannot
+// coordinates, through GDAL/PROJ from the DSM's CRS: the affine map that
+// matches the projection at the raster's centre (the images of one grid
+// metre east and north, so meridian convergence and scale factor are
+// included; heights along the ellipsoid normal, taken as they are in the
+// DSM). The identity when the DSM has no CRS. kRuntime when PROJ cannot
 // transform the centre.
 Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m);
 
