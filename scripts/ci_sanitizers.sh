@@ -7,14 +7,22 @@
 #      very slow kill-and-resume test.
 #   2. TSan build (build-tsan): the pipeline and end-to-end tests, which run
 #      the oneTBB flow graph with 2 threads (RunEndToEnd*:SeamBoard*).
+#      Off by default: Debian's libtbb is not built with TSan, so TSan does
+#      not see the happens-before of oneTBB's task hand-off (its scheduler
+#      and small-object allocator sync with uninstrumented atomics) and
+#      reports ~120 races per run on landmesh's own messages (WriteJob
+#      shared_ptrs, result strings, report JSON) that only a suppression of
+#      landmesh frames would hide. Turn it on (LANDMESH_SANITIZER_STEPS) once
+#      oneTBB is built with -fsanitize=thread.
 #   3. libFuzzer (build-fuzz, clang 14, ASan + UBSan): tile_fuzzer for
 #      ${LANDMESH_FUZZ_SECONDS:-60} s from fuzz/corpus (copied: the seeds in
 #      the tree are not modified); a finding is saved in build-fuzz/findings.
-# Environment: LANDMESH_SANITIZER_STEPS (default "asan tsan fuzz") picks steps.
+# Environment: LANDMESH_SANITIZER_STEPS (default "asan fuzz"; all: "asan tsan
+# fuzz") picks steps.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
-steps="${LANDMESH_SANITIZER_STEPS:-asan tsan fuzz}"
+steps="${LANDMESH_SANITIZER_STEPS:-asan fuzz}"
 
 # clang 14 and its runtime (libFuzzer, sanitizers) for the fuzzer.
 if [[ " $steps " == *" fuzz "* ]]; then
@@ -45,7 +53,8 @@ run() {
 configure() {  # build dir, then cmake options
   local dir=$1
   shift
-  run cmake -S . -B "$dir" -G Ninja -DLANDMESH_BUILD_BENCH=OFF "$@" >/dev/null
+  echo "ci_sanitizers: \$ cmake -S . -B $dir -G Ninja -DLANDMESH_BUILD_BENCH=OFF $*"
+  cmake -S . -B "$dir" -G Ninja -DLANDMESH_BUILD_BENCH=OFF "$@" >/dev/null
 }
 
 if [[ " $steps " == *" asan "* ]]; then
@@ -73,7 +82,7 @@ if [[ " $steps " == *" tsan "* ]]; then
   # turns address randomisation off for this process only.
   tsan_prefix=()
   if setarch "$(uname -m)" -R true 2>/dev/null; then tsan_prefix=(setarch "$(uname -m)" -R); fi
-  run "${tsan_prefix[@]}" build-tsan/landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*'
+  run "${tsan_prefix[@]}" build-tsan/tests/landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*'
   unset TSAN_OPTIONS
   finish "TSan"
 fi
