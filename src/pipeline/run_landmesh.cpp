@@ -16,6 +16,8 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -178,6 +180,7 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
               Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens) {
   const RunConfig& config = ctx.config;
   const int64_t tileCount = ctx.plan.tileCount();
+  int64_t written = 0;
   SeamBoard board(ctx.plan, config.stitchOptions);
   {
     std::size_t next = 0;
@@ -299,6 +302,9 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
     }
     totals.add(*result);
     progress.tileDone(!result->status.isOk());
+    // Give freed tile memory back to the system now and then, so that a long
+    // run's resident memory does not creep up with heap fragmentation.
+    if (++written % 8 == 0) malloc_trim(0);
     return flow::continue_msg();
   });
 
