@@ -6,6 +6,28 @@
 
 namespace landmesh {
 namespace {
+
+// zstd around a raw image (`what` names the data in messages).
+Status compress(const std::vector<uint8_t>& raw, int level, std::vector<uint8_t>* out) {
+  out->resize(ZSTD_compressBound(raw.size()));
+  const std::size_t n = ZSTD_compress(out->data(), out->size(), raw.data(), raw.size(), level);
+  if (ZSTD_isError(n)) return Status::runtime(std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
+  out->resize(n);
+  out->shrink_to_fit();
+  return Status::ok();
+}
+
+Status decompress(const std::vector<uint8_t>& bytes, std::size_t minSize, const char* what, std::vector<uint8_t>* raw) {
+  const unsigned long long size = ZSTD_getFrameContentSize(bytes.data(), bytes.size());
+  if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size < minSize)
+    return Status::runtime(std::string("not a packed landmesh ") + what);
+  raw->resize(size);
+  const std::size_t n = ZSTD_decompress(raw->data(), raw->size(), bytes.data(), bytes.size());
+  if (ZSTD_isError(n)) return Status::runtime(std::string("zstd decompression failed: ") + ZSTD_getErrorName(n));
+  raw->resize(n);
+  return Status::ok();
+}
+
 constexpr uint32_t kMagic = 0x4D4C4D31;  // "1MLM"
 struct Header {
   uint32_t magic;
@@ -22,21 +44,13 @@ Status packMesh(const TileMesh& mesh, std::vector<uint8_t>* out, int level) {
   std::memcpy(raw.data(), &h, sizeof h);
   if (pBytes) std::memcpy(raw.data() + sizeof h, mesh.positions.data(), pBytes);
   if (tBytes) std::memcpy(raw.data() + sizeof h + pBytes, mesh.triangles.data(), tBytes);
-  out->resize(ZSTD_compressBound(raw.size()));
-  const std::size_t n = ZSTD_compress(out->data(), out->size(), raw.data(), raw.size(), level);
-  if (ZSTD_isError(n)) return Status::runtime(std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
-  out->resize(n);
-  out->shrink_to_fit();
-  return Status::ok();
+  return compress(raw, level, out);
 }
 
 Status unpackMesh(const std::vector<uint8_t>& bytes, TileMesh* mesh) {
-  const unsigned long long size = ZSTD_getFrameContentSize(bytes.data(), bytes.size());
-  if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size < sizeof(Header))
-    return Status::runtime("not a packed landmesh mesh");
-  std::vector<uint8_t> raw(size);
-  const std::size_t n = ZSTD_decompress(raw.data(), raw.size(), bytes.data(), bytes.size());
-  if (ZSTD_isError(n)) return Status::runtime(std::string("zstd decompression failed: ") + ZSTD_getErrorName(n));
+  std::vector<uint8_t> raw;
+  LANDMESH_RETURN_IF_ERROR(decompress(bytes, sizeof(Header), "mesh", &raw));
+  const std::size_t n = raw.size();
   Header h;
   std::memcpy(&h, raw.data(), sizeof h);
   if (h.magic != kMagic || sizeof h + h.vertices * sizeof(Vec3) + h.triangles * sizeof(Tri) != n)
@@ -74,21 +88,13 @@ Status packGrid(const HeightGrid& g, std::vector<uint8_t>* out, int level) {
   const auto* bytes = reinterpret_cast<const uint8_t*>(g.z.data());
   for (int b = 0; b < 4; ++b)
     for (std::size_t k = 0; k < n; ++k) *p++ = bytes[k * 4 + b];
-  out->resize(ZSTD_compressBound(raw.size()));
-  const std::size_t m = ZSTD_compress(out->data(), out->size(), raw.data(), raw.size(), level);
-  if (ZSTD_isError(m)) return Status::runtime(std::string("zstd compression failed: ") + ZSTD_getErrorName(m));
-  out->resize(m);
-  out->shrink_to_fit();
-  return Status::ok();
+  return compress(raw, level, out);
 }
 
 Status unpackGrid(const std::vector<uint8_t>& bytes, HeightGrid* g) {
-  const unsigned long long size = ZSTD_getFrameContentSize(bytes.data(), bytes.size());
-  if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN || size < sizeof(GridHeader))
-    return Status::runtime("not a packed landmesh grid");
-  std::vector<uint8_t> raw(size);
-  const std::size_t m = ZSTD_decompress(raw.data(), raw.size(), bytes.data(), bytes.size());
-  if (ZSTD_isError(m)) return Status::runtime(std::string("zstd decompression failed: ") + ZSTD_getErrorName(m));
+  std::vector<uint8_t> raw;
+  LANDMESH_RETURN_IF_ERROR(decompress(bytes, sizeof(GridHeader), "grid", &raw));
+  const std::size_t m = raw.size();
   GridHeader h;
   std::memcpy(&h, raw.data(), sizeof h);
   const std::size_t n = static_cast<std::size_t>(h.width) * static_cast<std::size_t>(h.height);

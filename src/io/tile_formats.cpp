@@ -22,17 +22,22 @@ void appendUint(std::string& s, uint64_t v) {
 
 constexpr int kXy = 6, kZ = 4, kUv = 7;
 
+// Appends "x y z" with the writers' precisions (x, y: kXy; z: kZ).
+void appendXyz(std::string& s, double x, double y, double z) {
+  appendFixed(s, x, kXy);
+  s += ' ';
+  appendFixed(s, y, kXy);
+  s += ' ';
+  appendFixed(s, z, kZ);
+}
+
 }  // namespace
 
 std::string formatObj(const TileMesh& mesh, const std::vector<Uv>& uv, const TileText& tile) {
   std::string s;
   s.reserve(mesh.positions.size() * 64 + mesh.triangles.size() * 40 + 256);
   s += "# landmesh " LANDMESH_VERSION " tile " + tile.name + "\n# origin ";
-  appendFixed(s, tile.origin[0], kXy);
-  s += ' ';
-  appendFixed(s, tile.origin[1], kXy);
-  s += ' ';
-  appendFixed(s, tile.origin[2], kZ);
+  appendXyz(s, tile.origin[0], tile.origin[1], tile.origin[2]);
   s += "\n# x = E - x0, y = N - y0, z = height (metres), z up\nmtllib " + tile.name + ".mtl\no " + tile.name +
        "\nusemtl " + tile.name + "\n";
   for (const Vec3& p : mesh.positions) {
@@ -81,11 +86,7 @@ std::string formatVrmlTile(const TileMesh& mesh, const std::vector<Uv>& uv, cons
   std::string s;
   s.reserve(mesh.positions.size() * 64 + mesh.triangles.size() * 32 + 512);
   s += "#VRML V2.0 utf8\n# landmesh " LANDMESH_VERSION " tile " + tile.name + "\n# origin ";
-  appendFixed(s, tile.origin[0], kXy);
-  s += ' ';
-  appendFixed(s, tile.origin[1], kXy);
-  s += ' ';
-  appendFixed(s, tile.origin[2], kZ);
+  appendXyz(s, tile.origin[0], tile.origin[1], tile.origin[2]);
   s += " (y up: x = E - x0, y = height, z = -(N - y0))\nShape {\n  appearance Appearance {\n";
   if (!tile.textureFile.empty()) {
     s += "    material Material { diffuseColor 1 1 1 }\n    texture ImageTexture { url \"" + tile.textureFile +
