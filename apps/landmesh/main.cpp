@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   runCmd->add_option("--stitch-epsilon", run.stitchOptions.epsilon,
                      "Seam stitch-to-point distance, metres (closer points are merged, others split an edge)")
       ->capture_default_str();
-  runCmd->add_option("--formats", formats, "Comma-separated outputs: vrml, obj, glb")->capture_default_str();
+  runCmd->add_option("--formats", formats, "Comma-separated outputs: vrml, obj, glb, 3dtiles (glb + tileset.json with levels of detail)")->capture_default_str();
   runCmd->add_option("--threads", run.threads, "Worker threads (0 = all cores); output is identical for any value")
       ->capture_default_str();
   runCmd->add_option("--dense-tiles", run.denseTiles,
