@@ -1,22 +1,29 @@
 #include "landmesh/stitch/refine_vertical_error.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <unordered_map>
+#include <vector>
 
 #include "landmesh/simplify/triangle_raster.hpp"
 
 namespace landmesh {
 namespace {
 
-constexpr double kSnap = 1e-6;  // metres: below the writers' precision
+constexpr double kSnapMetres = 1e-6;  // below the writers' precision
 
 uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
 
 class Refiner {
  public:
   Refiner(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError)
-      : mesh_(mesh), grid_(grid), frame_(GridFrame::of(grid)), region_(region), maxError_(maxError) {
+      : mesh_(mesh), grid_(grid), frame_(GridFrame::of(grid)), region_(region), maxError_(maxError),
+        // The rasteriser visits centres up to 1e-6 pixel outside a triangle:
+        // points that close to an edge or vertex count as on it.
+        snap_(std::max(kSnapMetres, 2e-6 * std::max(frame_.dx, frame_.dy))),
+        tried_(grid.z.size(), 0) {
     for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
       indexTriangle(t);
       queue_.push_back(t);
@@ -61,7 +68,9 @@ class Refiner {
     return static_cast<uint32_t>(mesh_.positions.size() - 1);
   }
 
-  // The worst violating pixel centre of triangle t, if any.
+  // The worst violating pixel centre of triangle t that was not inserted
+  // (or found unfixable) before, if any. Each pixel is tried at most once,
+  // which bounds the work by the pixel count whatever the input.
   bool worstViolation(uint32_t t, int* col, int* row) const {
     const Tri& tri = mesh_.triangles[t];
     const Vec3 &a = mesh_.positions[tri.v[0]], &b = mesh_.positions[tri.v[1]], &c = mesh_.positions[tri.v[2]];
@@ -72,7 +81,9 @@ class Refiner {
     forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int i, int j) {
       const float z = grid_.z[grid_.index(i, j)];
       const double x = grid_.xs[i], y = grid_.ys[j];
-      if (std::isnan(z) || x < region_.xmin || x > region_.xmax || y < region_.ymin || y > region_.ymax) return true;
+      if (std::isnan(z) || tried_[grid_.index(i, j)] || x < region_.xmin || x > region_.xmax || y < region_.ymin ||
+          y > region_.ymax)
+        return true;
       const double d = std::fabs(plane.at(x, y) - z);
       if (d > worst) worst = d, *col = i, *row = j, found = true;
       return true;
@@ -83,12 +94,14 @@ class Refiner {
   void refineTriangle(uint32_t t) {
     int col = 0, row = 0;
     if (!worstViolation(t, &col, &row)) return;
+    tried_[grid_.index(col, row)] = 1;
     const Tri tri = mesh_.triangles[t];
     Vec3 p{grid_.xs[col], grid_.ys[row], static_cast<double>(grid_.z[grid_.index(col, row)])};
     const Vec3* v[3] = {&mesh_.positions[tri.v[0]], &mesh_.positions[tri.v[1]], &mesh_.positions[tri.v[2]]};
     for (const Vec3* q : v) {
-      if (std::hypot(q->x - p.x, q->y - p.y) < kSnap) {
+      if (std::hypot(q->x - p.x, q->y - p.y) < snap_) {
         ++stats_.unfixable;
+        queue_.push_back(t);  // its other pixels may still need a point
         return;
       }
     }
@@ -97,7 +110,7 @@ class Refiner {
     for (int e = 0; e < 3; ++e) {
       const Vec3 &a = *v[e], &b = *v[(e + 1) % 3];
       const double len = std::hypot(b.x - a.x, b.y - a.y);
-      if (orient2d(a, b, p) / len < kSnap) onEdge = e;
+      if (orient2d(a, b, p) / len < snap_) onEdge = e;
     }
     if (onEdge < 0) {
       const uint32_t n = addVertex(p);
@@ -120,6 +133,7 @@ class Refiner {
     const double s = ((p.x - pa.x) * ex + (p.y - pa.y) * ey) / (ex * ex + ey * ey);
     if (!(s > 0 && s < 1)) {
       ++stats_.unfixable;
+      queue_.push_back(t);
       return;
     }
     p.x = pa.x + s * ex;
@@ -148,6 +162,8 @@ class Refiner {
   GridFrame frame_;
   Rect region_;
   double maxError_;
+  double snap_;
+  std::vector<uint8_t> tried_;  // per grid pixel: inserted or found unfixable
   std::unordered_map<uint64_t, uint32_t> owner_;  // directed edge -> triangle
   std::deque<uint32_t> queue_;
   RefineStats stats_;

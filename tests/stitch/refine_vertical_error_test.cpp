@@ -70,3 +70,33 @@ TEST(RefineToMaxError, LeavesAGoodMeshAlone) {
 
 }  // namespace
 }  // namespace landmesh
+
+namespace landmesh {
+namespace {
+
+// Found by the fuzzer: with kilometre pixels the rasteriser's slack (1e-6
+// pixel) exceeded the absolute snap distance, and points were inserted near
+// the same pixel forever. Every pixel is now tried at most once.
+TEST(RefineToMaxError, TerminatesWithKilometrePixelsAndATightBound) {
+  HeightGrid g;
+  g.width = 16;
+  g.height = 32;
+  for (int i = 0; i < g.width; ++i) g.xs.push_back(1000.0 * (i + 0.5));
+  for (int j = 0; j < g.height; ++j) g.ys.push_back(1000.0 * (g.height - j - 0.5));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> z(-50.0f, 3000.0f);
+  for (int k = 0; k < g.width * g.height; ++k) g.z.push_back(z(rng));
+  TileMesh m = coarseMesh(g);
+  // Corners at their grid heights (a vertex's own height is never changed).
+  m.positions[0].z = g.at(0, g.height - 1), m.positions[1].z = g.at(g.width - 1, g.height - 1);
+  m.positions[2].z = g.at(g.width - 1, 0), m.positions[3].z = g.at(0, 0);
+  const Rect region{0, 0, 16000, 32000};
+  RefineStats stats = refineToMaxError(m, g, region, 0.001);
+  EXPECT_LE(stats.inserted + stats.unfixable, 16 * 32) << stats.inserted << " " << stats.unfixable;
+  EXPECT_GT(stats.inserted, 400) << stats.unfixable;
+  EXPECT_LE(measureVerticalError(m, g, region).max, 0.001 + 1e-9);
+  for (const Tri& t : m.triangles) EXPECT_GT(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]), 0.0);
+}
+
+}  // namespace
+}  // namespace landmesh
