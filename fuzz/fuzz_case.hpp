@@ -219,7 +219,9 @@ inline std::string describe(const FuzzCase& c) {
 // valid pixels (NaN when it has none).
 inline std::vector<float> sampledHeights(const FuzzCase& c, int64_t Ws, int64_t Hs) {
   const int64_t s = c.tiling.sampling;
-  auto validValue = [&](float v) { return std::isfinite(v) && !(c.hasNodata && v == c.nodata); };
+  auto validValue = [&](float v) {
+    return std::isfinite(v) && std::fabs(v) <= landmesh::kMaxValidHeight && !(c.hasNodata && v == c.nodata);
+  };
   std::vector<float> out(static_cast<size_t>(Ws * Hs));
   for (int64_t j = 0; j < Hs; ++j)
     for (int64_t i = 0; i < Ws; ++i) {

@@ -1154,8 +1154,11 @@ VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid,
   VerticalError err;
   if (grid.width < 1 || grid.height < 1) return err;
   const GridFrame frame = GridFrame::of(grid);
-  std::vector<uint8_t> seen(grid.z.size(), 0);
-  double sum2 = 0;
+  // Each sample's error is the smallest over the triangles whose closed
+  // projection (with the rasteriser's 1e-6 pixel slack) contains it: on a
+  // shared edge they agree, and a sliver reached only through the slack is
+  // not extrapolated past its edge.
+  std::vector<double> best(grid.z.size(), std::numeric_limits<double>::infinity());
   for (const Tri& t : mesh.triangles) {
     const Vec3& a = mesh.positions[t.v[0]];
     const Vec3& b = mesh.positions[t.v[1]];
@@ -1165,15 +1168,19 @@ VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid,
     forEachPixelInTriangle(grid, frame, a, b, c, [&](int col, int row) {
       const std::size_t k = grid.index(col, row);
       const double x = grid.xs[col], y = grid.ys[row];
-      if (seen[k] || std::isnan(grid.z[k])) return true;
+      if (std::isnan(grid.z[k])) return true;
       if (!(x >= region.xmin && x < region.xmax && y > region.ymin && y <= region.ymax)) return true;
-      seen[k] = 1;
       const double d = std::fabs(plane.at(x, y) - grid.z[k]);
-      sum2 += d * d;
-      err.max = std::max(err.max, d);
-      ++err.samples;
+      best[k] = std::min(best[k], d);
       return true;
     });
+  }
+  double sum2 = 0;
+  for (double d : best) {
+    if (!std::isfinite(d)) continue;
+    sum2 += d * d;
+    err.max = std::max(err.max, d);
+    ++err.samples;
   }
   err.rmse = err.samples > 0 ? std::sqrt(sum2 / static_cast<double>(err.samples)) : 0;
   return err;

@@ -243,7 +243,9 @@ Status TileReader::readHeights(const PixelRect& window, HeightGrid* grid) {
   }
   const bool hasNodata = m.dsmInfo.hasNodata;
   const float nodata = static_cast<float>(m.dsmInfo.nodata);
-  auto validValue = [&](float v) { return std::isfinite(v) && !(hasNodata && v == nodata); };
+  auto validValue = [&](float v) {
+    return std::isfinite(v) && std::fabs(v) <= kMaxValidHeight && !(hasNodata && v == nodata);
+  };
   grid->width = static_cast<int>(window.width());
   grid->height = static_cast<int>(window.height());
   grid->z.assign(static_cast<std::size_t>(grid->width) * static_cast<std::size_t>(grid->height), 0.0f);

@@ -17,6 +17,11 @@
 
 namespace landmesh {
 
+// Heights beyond +-10 000 km are no heights: they are fill values a DSM
+// forgot to declare as nodata (typically -3.4e38 or -1e30) and are read as
+// invalid, like nodata, NaN and infinities.
+constexpr float kMaxValidHeight = 1.0e7f;
+
 struct HeightGrid {
   int width = 0;   // sampled columns in the window
   int height = 0;  // sampled rows in the window

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
@@ -64,10 +65,13 @@ bool forEachPixelRowInTriangle(const HeightGrid& g, const GridFrame& f, const Ve
                                VisitRow&& visitRow) {
   const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
   const double slack = 1e-6;
-  int rowLo = static_cast<int>(std::ceil((f.y0 - ymax) / f.dy - slack));
-  int rowHi = static_cast<int>(std::floor((f.y0 - ymin) / f.dy + slack));
-  rowLo = std::max(rowLo, 0);
-  rowHi = std::min(rowHi, f.height - 1);
+  // Index ranges by binary search on the exact centres: a window's last
+  // sampled row/column may be a clipped block, so the spacing is not uniform.
+  const double tolY = slack * f.dy;
+  const int rowLo = static_cast<int>(
+      std::lower_bound(g.ys.begin(), g.ys.end(), ymax + tolY, std::greater<double>()) - g.ys.begin());
+  const int rowHi = static_cast<int>(
+      std::upper_bound(g.ys.begin(), g.ys.end(), ymin - tolY, std::greater<double>()) - g.ys.begin()) - 1;
   const Vec3* v[3] = {&a, &b, &c};
   const double tol = slack * f.dx;
   for (int row = rowLo; row <= rowHi; ++row) {
@@ -88,10 +92,8 @@ bool forEachPixelRowInTriangle(const HeightGrid& g, const GridFrame& f, const Ve
       }
     }
     if (empty || lo > hi) continue;
-    int colLo = static_cast<int>(std::ceil((lo - f.x0) / f.dx - slack));
-    int colHi = static_cast<int>(std::floor((hi - f.x0) / f.dx + slack));
-    colLo = std::max(colLo, 0);
-    colHi = std::min(colHi, f.width - 1);
+    const int colLo = static_cast<int>(std::lower_bound(g.xs.begin(), g.xs.end(), lo) - g.xs.begin());
+    const int colHi = static_cast<int>(std::upper_bound(g.xs.begin(), g.xs.end(), hi) - g.xs.begin()) - 1;
     if (colLo > colHi) continue;
     if (!visitRow(row, colLo, colHi)) return false;
   }

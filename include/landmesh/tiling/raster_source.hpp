@@ -83,7 +83,8 @@ class TileReader {
 
   // Reads the sampled pixels of `window` (sampled pixel indices) into `grid`:
   // z (mean of the valid original pixels of each s x s block; NaN where none
-  // is valid: nodata, NaN or infinite), xs and ys. `colors` is cleared.
+  // is valid: nodata, NaN, infinite or beyond kMaxValidHeight), xs and ys.
+  // `colors` is cleared.
   Status readHeights(const PixelRect& window, HeightGrid* grid);
 
   // Fills grid->colors with the orthophoto colour at each sampled pixel of
