@@ -326,7 +326,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
   LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume));
-  configureBlockCache(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr);
+  configureBlockCache();
 
   // Tiles an earlier run finished (--resume), and the tiles to compute: the
   // unfinished ones and their finished neighbours, whose seams they need.

@@ -118,11 +118,9 @@ Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho) {
   return Status::ok();
 }
 
-int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho) {
+int64_t configureBlockCache() {
   registerGdalOnce();
   if (CPLGetConfigOption("GDAL_CACHEMAX", nullptr) != nullptr) return GDALGetCacheMax64();
-  (void)dsm;
-  (void)ortho;
   // A fixed budget, so that memory does not grow with the raster's width
   // either: blocks of a window's overlap rows that were evicted are read
   // again (from the operating system's file cache, usually).

@@ -56,7 +56,7 @@ Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho);
 // read) to a fixed 64 MB, so that peak memory depends on neither the
 // raster's height nor its width. Leaves it alone when the user set
 // GDAL_CACHEMAX. Returns the bytes set.
-int64_t configureBlockCache(const RasterInfo& dsm, const RasterInfo* ortho);
+int64_t configureBlockCache();
 
 // The column-major 4 x 4 matrix that takes the raster frame (x = E - west,
 // y = N - south, z = height, metres) to earth-centred, earth-fixed WGS 84
