@@ -267,7 +267,7 @@ bool Rtin::run(const TileMesh& mesh, TileMesh* result, PredecimateStats* stats, 
         m = 1;
         continue;
       }
-      if (exceeds(t)) m = 1;
+      if (o_.bound < INFINITY && exceeds(t)) m = 1;
     }
   }
   levels_.clear();

@@ -38,6 +38,7 @@
 #include <span>
 #include <vector>
 
+#include "landmesh/simplify/greedy_insertion.hpp"
 #include "landmesh/simplify/quadric.hpp"
 #include "landmesh/simplify/rtin_predecimate.hpp"
 #include "landmesh/simplify/triangle_raster.hpp"
@@ -1057,7 +1058,13 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     po.colorTolerance = useColor_ && opt_.ratio > 0 ? opt_.predecimateColorTolerance : 0.0;
     TileMesh coarse;
     std::vector<uint32_t> kept;
-    if (po.bound > 0 && predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept) &&
+    GreedyInsertionOptions gio;
+    gio.bound = po.bound;
+    gio.minTriangles = targetTriangles_;
+    // Greedy insertion where the lattice is even (always at sampling 1), the
+    // RTIN where it is not (a clipped last block when sampling).
+    if (po.bound > 0 && (greedyInsertionMesh(grid_, mesh_, &coarse, gio, nullptr, &kept) ||
+                         predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept)) &&
         static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
       gridMesh = std::move(mesh_);
       mesh_ = std::move(coarse);

@@ -14,66 +14,11 @@
 namespace landmesh {
 namespace {
 
+using test::expectConforming;
 using test::expectTileInvariants;
 using test::makeGrid;
+using test::scene;
 using test::windowRect;
-
-// Rolling ground, boxes, a rough patch (trees), noise and nodata holes.
-HeightGrid scene(uint32_t seed, int w, int h, bool holes) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<float> noise(std::size_t(w) * h);
-  for (float& n : noise) n = float((u(rng) - 0.5) * 0.05);
-  std::vector<uint8_t> hole(noise.size(), 0);
-  if (holes)
-    for (int k = 0; k < w * h / 150; ++k) {
-      const int x = int(u(rng) * (w - 1)), y = int(u(rng) * (h - 1));
-      hole[y * w + x] = hole[y * w + x + 1] = hole[(y + 1) * w + x] = 1;
-    }
-  const int bx = int(u(rng) * w / 2), by = int(u(rng) * h / 2);
-  HeightGrid g = makeGrid(w, h, 0.2, [&](int i, int j) {
-    if (hole[j * w + i]) return NAN;
-    double z = 50 + 1.5 * std::sin(0.04 * i) + std::cos(0.03 * j);
-    if (i >= bx && i < bx + 30 && j >= by && j < by + 20) z += 6 + 0.1 * (i - bx);
-    if (i > w * 3 / 4 && j > h * 3 / 4) z += 3 * u(rng);
-    return float(z + noise[j * w + i]);
-  });
-  g.colors.resize(g.z.size());
-  for (int j = 0; j < h; ++j)
-    for (int i = 0; i < w; ++i)
-      g.colors[g.index(i, j)] = i < w / 2 ? Rgb{0.2f, 0.6f, 0.2f} : Rgb{0.7f, 0.7f, 0.7f};
-  return g;
-}
-
-// No T-junction: every directed edge without a twin lies on the window
-// border or on an edge of the grid mesh that has no twin either (a hole).
-void expectConforming(const TileMesh& in, const TileMesh& out, const HeightGrid& g) {
-  auto key = [](const Vec3& p, const Vec3& q) { return std::make_pair(std::make_pair(p.x, p.y), std::make_pair(q.x, q.y)); };
-  auto openEdges = [&](const TileMesh& m) {
-    std::map<std::pair<std::pair<double, double>, std::pair<double, double>>, int> e;
-    for (const Tri& t : m.triangles)
-      for (int k = 0; k < 3; ++k) ++e[key(m.positions[t.v[k]], m.positions[t.v[(k + 1) % 3]])];
-    std::vector<std::pair<Vec3, Vec3>> open;
-    for (const Tri& t : m.triangles)
-      for (int k = 0; k < 3; ++k) {
-        const Vec3& p = m.positions[t.v[k]];
-        const Vec3& q = m.positions[t.v[(k + 1) % 3]];
-        EXPECT_EQ(e[key(p, q)], 1) << "duplicate directed edge";
-        if (!e.count(key(q, p))) open.push_back({p, q});
-      }
-    return open;
-  };
-  const auto inOpen = openEdges(in);
-  std::map<std::pair<std::pair<double, double>, std::pair<double, double>>, int> inSet;
-  for (const auto& [p, q] : inOpen) inSet[key(p, q)] = 1;
-  const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
-  int bad = 0;
-  for (const auto& [p, q] : openEdges(out)) {
-    const bool border = (p.x == q.x && (p.x == xw || p.x == xe)) || (p.y == q.y && (p.y == yn || p.y == ys));
-    if (!border && !inSet.count(key(p, q))) ++bad;
-  }
-  EXPECT_EQ(bad, 0) << "open edges inside the footprint (T-junctions or cracks)";
-}
 
 TEST(SimplifyRtinPredecimate, ConformingBoundedSameFootprint) {
   for (uint32_t seed = 1; seed <= 4; ++seed)

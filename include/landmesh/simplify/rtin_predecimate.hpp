@@ -47,7 +47,8 @@ struct PredecimateStats {
 // vertex of the window border and of every hole boundary kept. Cells that
 // touch a nodata pixel keep the grid mesh's triangles. Every valid pixel
 // centre covered by an emitted triangle (on its closed footprint) is within
-// options.bound of it. Returns false (and leaves `out` alone) when the
+// options.bound of it (bound = infinity: the coarsest such mesh, two
+// triangles per block, no pixel visited). Returns false (and leaves `out` alone) when the
 // mesh is not the grid mesh of `grid` or the window is too small or too
 // large (side > 65535). Deterministic; never throws except on allocation
 // failure.

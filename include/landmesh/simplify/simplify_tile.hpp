@@ -45,19 +45,21 @@ struct SimplifyOptions {
   double planarTolerance = 0.15;  // metres
   int minPlanarRegion = 64;       // pixels
   SimplifyMethod method = SimplifyMethod::kImproved;
-  // Structured pre-decimation (kImproved only, rtin_predecimate.hpp): before
-  // the heap, the grid mesh is replaced by an exact-error RTIN whose vertical
-  // error is at most predecimateFraction * maxError (error mode) or
-  // predecimateRatioError metres (ratio mode; skipped when that would already
-  // go below the triangle target), and whose colours stay within
-  // predecimateColorTolerance of linear interpolation (ratio mode with
-  // colour only: in error mode colour never decides what stays). Windows of
-  // fewer than predecimateMinPixels pixels skip it (the heap alone is fast
-  // there, and the power-of-two remainder strips would be a large share).
+  // Bulk stage (kImproved only): before the heap, the grid mesh is replaced
+  // by a coarse mesh whose vertical error is at most predecimateFraction *
+  // maxError (error mode) or predecimateRatioError metres (ratio mode, where
+  // it goes on below that error until it has the target's triangles): by
+  // greedy insertion from the coarsest triangulation (greedy_insertion.hpp)
+  // where the pixel centres are evenly spaced, otherwise by the exact-error
+  // RTIN (rtin_predecimate.hpp; its colours also stay within
+  // predecimateColorTolerance of linear interpolation in ratio mode with
+  // colour). Windows of fewer than predecimateMinPixels pixels skip it.
+  // (Town 512^2: at 0.5 m 5.3k -> 3.3k triangles and 1.3x faster than the
+  // RTIN at 0.25 m; at 0.5 % RMSE 0.44 -> 0.18 m, max 3.2 -> 1.6 m.)
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
-  double predecimateFraction = 0.5;
-  double predecimateRatioError = 0.5;       // metres (town 0.5 %: RMSE 0.61 at 0.05, 0.53 at 0.5, and 3x faster)
+  double predecimateFraction = 1.0;
+  double predecimateRatioError = 0.75;      // metres
   double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
   // Error-driven edge flips (kImproved only): a pass over the interior
   // edges flips every edge whose two triangles form a convex quadrilateral

@@ -1,0 +1,62 @@
+// Bulk stage of step 3 for the large planar areas (the paper's "many pairs
+// per pass", III.C), done from the other end: instead of contracting the
+// full grid mesh, start from the coarsest conforming triangulation of the
+// window (two triangles per power-of-two block, the grid mesh's own cells
+// next to nodata) and insert, one at a time, the pixel centre farthest from
+// the surface (Garland & Heckbert 1995, "Fast polygonal approximation of
+// terrains and height fields"; as in hmm and delatin), keeping the
+// triangulation Delaunay in the pixel lattice. Flat ground and flat roofs
+// never get a vertex they do not need, so the cost is a few scans of each
+// pixel instead of a collapse per grid vertex. The exact QEM heap of
+// simplify_tile.cpp then continues from this mesh.
+//
+// Frame and units: the raster frame of core/mesh.hpp (metres); topology is
+// decided exactly on the integer pixel lattice (column, row).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "landmesh/core/height_grid.hpp"
+#include "landmesh/core/mesh.hpp"
+
+namespace landmesh {
+
+struct GreedyInsertionOptions {
+  // Stop when every valid pixel centre under the mesh is within `bound`
+  // metres (vertically) of the triangle it lies in (closed triangles).
+  double bound = 0.5;
+  // When > 0: stop as well when the mesh has this many triangles (the
+  // bound is then not met where the budget ran out first).
+  int64_t maxTriangles = 0;
+  // The bound does not stop the insertions before the mesh has this many
+  // triangles (a triangle budget to reach even below the bound).
+  int64_t minTriangles = 0;
+};
+
+struct GreedyInsertionStats {
+  int64_t startTriangles = 0;  // the coarsest triangulation
+  int64_t insertions = 0;
+  int64_t flips = 0;           // Delaunay edge flips
+  int64_t pixelVisits = 0;     // pixel centres interpolated by the scans
+  double maxError = 0;         // metres: the largest remaining pixel error (measured by the scans)
+};
+
+// Writes to `out` a triangulation of the footprint of `gridMesh` (which must
+// be buildGridMesh(grid)) whose vertices are a subset of the grid mesh's
+// (positions and colours unchanged, in the same order; (*kept)[v] is the
+// grid mesh vertex of out vertex v when `kept` is given): triangles
+// counter-clockwise seen from above, never degenerate, edge-conforming (no
+// T-junction), every vertex of the window's corners and of every hole
+// boundary kept, the covered pixel centres exactly those of the grid mesh,
+// and (unless maxTriangles stopped it) every covered valid pixel centre
+// within options.bound of its triangle. Returns false and leaves `out`
+// alone when the mesh is not the grid mesh of `grid`, the window is smaller
+// than 3 x 3 or larger than 65535, or its pixel centres are not evenly
+// spaced (a clipped last block when sampling): the caller then simplifies
+// another way. Deterministic; never throws except on allocation failure.
+bool greedyInsertionMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileMesh* out,
+                         const GreedyInsertionOptions& options, GreedyInsertionStats* stats = nullptr,
+                         std::vector<uint32_t>* kept = nullptr);
+
+}  // namespace landmesh

@@ -1,0 +1,413 @@
+// Greedy insertion over the pixel lattice, from the coarsest RTIN.
+//
+// References:
+// - M. Garland, P. S. Heckbert, "Fast Polygonal Approximation of Terrains
+//   and Height Fields", CMU-CS-95-181 (1995): insert the worst point of the
+//   worst triangle, keep a candidate per triangle, rescan only the
+//   triangles that changed, Delaunay by Lawson flips.
+// - M. Fogleman, hmm (2019) and V. Agafonkin, delatin (2020): the same
+//   greedy insertion for height maps, with a heap of triangles.
+//
+// What differs here:
+// - the start is not two triangles over the window but the coarsest RTIN of
+//   rtin_predecimate (two triangles per power-of-two block, the grid mesh's
+//   own cells next to nodata), so holes keep their exact outline and their
+//   boundary vertices, and the window's border lines stay straight;
+// - every predicate (orientation, in-circle, which pixels a triangle
+//   covers) is exact integer arithmetic on the (column, row) lattice, so no
+//   triangle can degenerate or flip and a pixel on an edge is split onto
+//   that edge instead of making a sliver;
+// - errors are measured in the raster frame with the same plane as
+//   measureVerticalError, over the closed triangle.
+#include "landmesh/simplify/greedy_insertion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "landmesh/simplify/rtin_predecimate.hpp"
+#include "landmesh/simplify/triangle_raster.hpp"
+
+namespace landmesh {
+namespace {
+
+constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+
+int64_t floorDiv(int64_t a, int64_t b) {
+  int64_t q = a / b;
+  if ((a % b != 0) && ((a < 0) != (b < 0))) --q;
+  return q;
+}
+int64_t ceilDiv(int64_t a, int64_t b) { return -floorDiv(-a, b); }
+
+// Lattice point: X = column, Y = -row (so counter-clockwise seen from above
+// is counter-clockwise in (X, Y)).
+struct LPoint {
+  int32_t x, y;
+};
+
+int64_t orient(LPoint a, LPoint b, LPoint c) {
+  return int64_t(b.x - a.x) * (c.y - a.y) - int64_t(b.y - a.y) * (c.x - a.x);
+}
+
+// > 0 when d is strictly inside the circle through the counter-clockwise
+// triangle (a, b, c).
+bool inCircle(LPoint a, LPoint b, LPoint c, LPoint d) {
+  const int64_t adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x, cdy = c.y - d.y;
+  const __int128 al = __int128(adx * adx + ady * ady), bl = __int128(bdx * bdx + bdy * bdy),
+                 cl = __int128(cdx * cdx + cdy * cdy);
+  const __int128 det = al * (bdx * cdy - bdy * cdx) - bl * (adx * cdy - ady * cdx) + cl * (adx * bdy - ady * bdx);
+  return det > 0;
+}
+
+struct Tri3 {
+  uint32_t v[3];
+  uint32_t n[3];  // n[k]: the triangle across edge v[k] -> v[k+1], or kNone
+};
+
+struct Entry {
+  double err;
+  uint32_t tri, stamp;
+  bool operator<(const Entry& o) const { return err != o.err ? err < o.err : tri > o.tri; }
+};
+
+class GreedyInserter {
+ public:
+  GreedyInserter(const HeightGrid& g, const GreedyInsertionOptions& o) : g_(g), o_(o), w_(g.width), h_(g.height) {}
+  bool run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertionStats* stats, std::vector<uint32_t>* kept);
+
+ private:
+  LPoint lp(uint32_t v) const { return {int32_t(vpix_[v] % uint32_t(w_)), -int32_t(vpix_[v] / uint32_t(w_))}; }
+  uint32_t addVertex(uint32_t pixel);
+  void scan(uint32_t t);
+  void touch(uint32_t t);
+  void link(uint32_t t, uint32_t oldNeighbour, uint32_t newNeighbour);
+  void rotateTo(uint32_t t, int k);
+  void insert(uint32_t t, uint32_t pixel);
+  void legalize(uint32_t t);  // edge 0 of t, whose apex v[2] is the new point
+
+  const HeightGrid& g_;
+  GreedyInsertionOptions o_;
+  int w_, h_;
+  std::vector<uint32_t> vpix_;         // vertex -> pixel index
+  std::vector<uint32_t> vertexOfPix_;  // pixel -> vertex or kNone
+  std::vector<Tri3> t_;
+  std::vector<double> err_;
+  std::vector<uint32_t> cand_, stamp_, touched_;
+  std::vector<uint32_t> changed_;
+  std::vector<Entry> heap_;
+  uint32_t epoch_ = 1;
+  GreedyInsertionStats stats_;
+};
+
+uint32_t GreedyInserter::addVertex(uint32_t pixel) {
+  const uint32_t v = uint32_t(vpix_.size());
+  vpix_.push_back(pixel);
+  vertexOfPix_[pixel] = v;
+  return v;
+}
+
+void GreedyInserter::touch(uint32_t t) {
+  if (t >= touched_.size()) touched_.resize(t + 1, 0);
+  if (touched_[t] == epoch_) return;
+  touched_[t] = epoch_;
+  changed_.push_back(t);
+}
+
+void GreedyInserter::link(uint32_t t, uint32_t oldNeighbour, uint32_t newNeighbour) {
+  if (t == kNone) return;
+  for (uint32_t& n : t_[t].n)
+    if (n == oldNeighbour) {
+      n = newNeighbour;
+      return;
+    }
+}
+
+void GreedyInserter::rotateTo(uint32_t t, int k) {
+  Tri3& x = t_[t];
+  if (k == 0) return;
+  const Tri3 o = x;
+  for (int i = 0; i < 3; ++i) {
+    x.v[i] = o.v[(i + k) % 3];
+    x.n[i] = o.n[(i + k) % 3];
+  }
+}
+
+// The worst valid pixel centre in the closed triangle: rows by exact lattice
+// edge functions, heights against the triangle's plane in the raster frame.
+void GreedyInserter::scan(uint32_t t) {
+  const Tri3& tr = t_[t];
+  const LPoint p[3] = {lp(tr.v[0]), lp(tr.v[1]), lp(tr.v[2])};
+  Vec3 q[3];
+  for (int k = 0; k < 3; ++k) {
+    const int col = p[k].x, row = -p[k].y;
+    q[k] = {g_.xs[col], g_.ys[row], double(g_.z[g_.index(col, row)])};
+  }
+  const TrianglePlane plane = planeOf(q[0], q[1], q[2]);
+  const int32_t ymin = std::min({p[0].y, p[1].y, p[2].y}), ymax = std::max({p[0].y, p[1].y, p[2].y});
+  double best = 0;
+  uint32_t bestPix = kNone;
+  const double* xs = g_.xs.data();
+  for (int32_t y = ymin; y <= ymax; ++y) {
+    int64_t lo = std::numeric_limits<int32_t>::min(), hi = std::numeric_limits<int32_t>::max();
+    bool empty = false;
+    for (int e = 0; e < 3; ++e) {
+      const LPoint a = p[e], b = p[(e + 1) % 3];
+      const int64_t ex = b.x - a.x, ey = b.y - a.y, r = ex * (y - a.y);
+      // Inside the counter-clockwise edge a -> b: ey (X - ax) <= ex (y - ay).
+      if (ey == 0) {
+        if (r < 0) empty = true;
+      } else if (ey > 0) {
+        hi = std::min(hi, a.x + floorDiv(r, ey));
+      } else {
+        lo = std::max(lo, a.x + ceilDiv(r, ey));
+      }
+    }
+    if (empty || lo > hi) continue;
+    const int row = -y;
+    const int c0 = int(std::max<int64_t>(lo, 0)), c1 = int(std::min<int64_t>(hi, w_ - 1));
+    const float* zr = g_.z.data() + std::size_t(row) * w_;
+    const double base = plane.z + plane.gy * (g_.ys[row] - plane.y) - plane.gx * plane.x;
+    double rowBest = 0;
+    for (int c = c0; c <= c1; ++c) {
+      const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
+      rowBest = d > rowBest ? d : rowBest;
+    }
+    stats_.pixelVisits += c1 - c0 + 1;
+    if (rowBest > best) {
+      for (int c = c0; c <= c1; ++c)
+        if (std::fabs(base + plane.gx * xs[c] - double(zr[c])) == rowBest) {
+          best = rowBest;
+          bestPix = uint32_t(std::size_t(row) * w_ + c);
+          break;
+        }
+    }
+  }
+  if (t >= err_.size()) {
+    err_.resize(t + 1, 0);
+    cand_.resize(t + 1, kNone);
+    stamp_.resize(t + 1, 0);
+  }
+  err_[t] = best;
+  cand_[t] = bestPix;
+  ++stamp_[t];
+  heap_.push_back({best, t, stamp_[t]});
+  std::push_heap(heap_.begin(), heap_.end());
+}
+
+// Lawson flip of edge 0 of t (apex v[2] = the new point) while the vertex
+// across it lies inside t's circumcircle and the quadrilateral is convex.
+void GreedyInserter::legalize(uint32_t t) {
+  const uint32_t u = t_[t].n[0];
+  if (u == kNone) return;
+  const uint32_t a = t_[t].v[0], b = t_[t].v[1], P = t_[t].v[2];
+  int f = 0;
+  while (t_[u].v[f] != b) ++f;  // u has edge b -> a
+  rotateTo(u, f);
+  const uint32_t d = t_[u].v[2];
+  const LPoint la = lp(a), lb = lp(b), lP = lp(P), ld = lp(d);
+  if (!inCircle(la, lb, lP, ld)) return;
+  if (orient(lP, la, ld) <= 0 || orient(lP, ld, lb) <= 0) return;
+  // t = (a, b, P), u = (b, a, d) -> t = (P, a, d), u = (P, d, b).
+  const uint32_t nbP = t_[t].n[1], nPa = t_[t].n[2];
+  const uint32_t nad = t_[u].n[1], ndb = t_[u].n[2];
+  t_[t] = Tri3{{P, a, d}, {nPa, nad, u}};
+  t_[u] = Tri3{{P, d, b}, {t, ndb, nbP}};
+  link(nad, u, t);
+  link(nbP, t, u);
+  ++stats_.flips;
+  touch(t);
+  touch(u);
+  rotateTo(t, 1);  // edge a -> d first, apex P
+  legalize(t);
+  rotateTo(u, 1);  // edge d -> b first, apex P
+  legalize(u);
+}
+
+void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
+  const uint32_t P = addVertex(pixel);
+  const LPoint lP = lp(P);
+  int64_t o[3];
+  for (int k = 0; k < 3; ++k) o[k] = orient(lp(t_[t].v[k]), lp(t_[t].v[(k + 1) % 3]), lP);
+  const int zeros = (o[0] == 0) + (o[1] == 0) + (o[2] == 0);
+  ++epoch_;
+  changed_.clear();
+  if (zeros == 0) {
+    const Tri3 x = t_[t];
+    const uint32_t t1 = uint32_t(t_.size()), t2 = t1 + 1;
+    t_[t] = Tri3{{x.v[0], x.v[1], P}, {x.n[0], t1, t2}};
+    t_.push_back(Tri3{{x.v[1], x.v[2], P}, {x.n[1], t2, t}});
+    t_.push_back(Tri3{{x.v[2], x.v[0], P}, {x.n[2], t, t1}});
+    link(x.n[1], t, t1);
+    link(x.n[2], t, t2);
+    touch(t);
+    touch(t1);
+    touch(t2);
+    legalize(t);
+    legalize(t1);
+    legalize(t2);
+  } else {
+    // On edge k: split t and the triangle across that edge.
+    int k = o[0] == 0 ? 0 : o[1] == 0 ? 1 : 2;
+    rotateTo(t, k);  // edge a -> b holds P
+    const Tri3 x = t_[t];
+    const uint32_t a = x.v[0], b = x.v[1], c = x.v[2];
+    const uint32_t u = x.n[0];
+    const uint32_t tB = uint32_t(t_.size());
+    if (u == kNone) {
+      t_[t] = Tri3{{c, a, P}, {x.n[2], kNone, tB}};
+      t_.push_back(Tri3{{b, c, P}, {x.n[1], t, kNone}});
+      link(x.n[1], t, tB);
+      touch(t);
+      touch(tB);
+      legalize(t);
+      legalize(tB);
+    } else {
+      int f = 0;
+      while (t_[u].v[f] != b) ++f;
+      rotateTo(u, f);  // u = (b, a, d)
+      const Tri3 y = t_[u];
+      const uint32_t d = y.v[2];
+      const uint32_t uB = tB + 1;
+      // t = (c, a, P), tB = (b, c, P), u = (a, d, P), uB = (d, b, P): edge 0
+      // of each is the outer edge, apex P.
+      t_[t] = Tri3{{c, a, P}, {x.n[2], u, tB}};
+      t_.push_back(Tri3{{b, c, P}, {x.n[1], t, uB}});
+      t_[u] = Tri3{{a, d, P}, {y.n[1], uB, t}};
+      t_.push_back(Tri3{{d, b, P}, {y.n[2], tB, u}});
+      link(x.n[1], t, tB);
+      link(y.n[2], u, uB);
+      touch(t);
+      touch(tB);
+      touch(u);
+      touch(uB);
+      legalize(t);
+      legalize(tB);
+      legalize(u);
+      legalize(uB);
+    }
+  }
+  ++stats_.insertions;
+  for (uint32_t c : changed_) scan(c);
+}
+
+bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertionStats* stats,
+                         std::vector<uint32_t>* kept) {
+  if (w_ < 3 || h_ < 3 || w_ > 65535 || h_ > 65535) return false;
+  if (int(g_.xs.size()) != w_ || int(g_.ys.size()) != h_) return false;
+  // Evenly spaced centres: the lattice predicates then decide exactly what
+  // the raster-frame ones would.
+  const double dx = (g_.xs.back() - g_.xs.front()) / (w_ - 1), dy = (g_.ys.front() - g_.ys.back()) / (h_ - 1);
+  if (!(dx > 0) || !(dy > 0)) return false;
+  for (int i = 0; i < w_; ++i)
+    if (std::fabs(g_.xs[i] - (g_.xs.front() + i * dx)) > 1e-6 * dx) return false;
+  for (int j = 0; j < h_; ++j)
+    if (std::fabs(g_.ys[j] - (g_.ys.front() - j * dy)) > 1e-6 * dy) return false;
+
+  PredecimateOptions po;
+  po.bound = INFINITY;
+  TileMesh coarse;
+  std::vector<uint32_t> coarseKept;
+  if (!predecimateGridMesh(g_, gridMesh, &coarse, po, nullptr, &coarseKept)) return false;
+  // Grid mesh vertex -> pixel (one vertex per valid pixel, row-major).
+  std::vector<uint32_t> pixOfGridVertex;
+  pixOfGridVertex.reserve(gridMesh.positions.size());
+  for (std::size_t k = 0; k < g_.z.size(); ++k)
+    if (!std::isnan(g_.z[k])) pixOfGridVertex.push_back(uint32_t(k));
+  vertexOfPix_.assign(g_.z.size(), kNone);
+  for (uint32_t gv : coarseKept) addVertex(pixOfGridVertex[gv]);
+
+  // Adjacency by sorting directed edges on their undirected key.
+  const std::size_t nt = coarse.triangles.size();
+  t_.resize(nt);
+  struct HalfEdge {
+    uint64_t key;
+    uint32_t tri, k;
+  };
+  std::vector<HalfEdge> edges;
+  edges.reserve(nt * 3);
+  for (uint32_t t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      t_[t].v[k] = coarse.triangles[t].v[k];
+      t_[t].n[k] = kNone;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t a = t_[t].v[k], b = t_[t].v[(k + 1) % 3];
+      edges.push_back({std::min(a, b) << 32 | std::max(a, b), t, uint32_t(k)});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const HalfEdge& a, const HalfEdge& b) {
+    return a.key != b.key ? a.key < b.key : a.tri < b.tri;
+  });
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    if (j - i == 2) {  // manifold interior edge (a non-manifold one stays a boundary)
+      t_[edges[i].tri].n[edges[i].k] = edges[i + 1].tri;
+      t_[edges[i + 1].tri].n[edges[i + 1].k] = edges[i].tri;
+    }
+    i = j;
+  }
+  edges = {};
+  stats_.startTriangles = int64_t(nt);
+
+  for (uint32_t t = 0; t < nt; ++t) scan(t);
+  const double limit = std::max(o_.bound - 1e-9, 1e-7);
+  while (!heap_.empty()) {
+    const Entry top = heap_.front();
+    if (top.stamp != stamp_[top.tri]) {
+      std::pop_heap(heap_.begin(), heap_.end());
+      heap_.pop_back();
+      continue;
+    }
+    if (top.err <= (int64_t(t_.size()) < o_.minTriangles ? 1e-7 : limit)) break;
+    if (o_.maxTriangles > 0 && int64_t(t_.size()) >= o_.maxTriangles) break;
+    std::pop_heap(heap_.begin(), heap_.end());
+    heap_.pop_back();
+    const uint32_t pixel = cand_[top.tri];
+    if (pixel == kNone || vertexOfPix_[pixel] != kNone) {  // cannot happen above the 1e-7 floor
+      err_[top.tri] = 0;
+      continue;
+    }
+    insert(top.tri, pixel);
+  }
+  stats_.maxError = 0;
+  for (const Entry& e : heap_)
+    if (e.stamp == stamp_[e.tri]) stats_.maxError = std::max(stats_.maxError, e.err);
+
+  // Output: the used grid vertices in grid order.
+  std::vector<uint32_t> gridVertexOfPix(g_.z.size(), kNone);
+  for (uint32_t gv = 0; gv < pixOfGridVertex.size(); ++gv) gridVertexOfPix[pixOfGridVertex[gv]] = gv;
+  std::vector<uint32_t> order(vpix_.size());
+  for (uint32_t v = 0; v < order.size(); ++v) order[v] = v;
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return vpix_[a] < vpix_[b]; });
+  std::vector<uint32_t> newIndex(vpix_.size());
+  TileMesh result;
+  result.positions.reserve(order.size());
+  if (kept) kept->clear();
+  for (uint32_t v : order) {
+    const uint32_t gv = gridVertexOfPix[vpix_[v]];
+    newIndex[v] = uint32_t(result.positions.size());
+    result.positions.push_back(gridMesh.positions[gv]);
+    if (gridMesh.hasColors()) result.colors.push_back(gridMesh.colors[gv]);
+    if (kept) kept->push_back(gv);
+  }
+  result.triangles.reserve(t_.size());
+  for (const Tri3& t : t_) result.triangles.push_back({{newIndex[t.v[0]], newIndex[t.v[1]], newIndex[t.v[2]]}});
+  *out = std::move(result);
+  if (stats) *stats = stats_;
+  return true;
+}
+
+}  // namespace
+
+bool greedyInsertionMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileMesh* out,
+                         const GreedyInsertionOptions& options, GreedyInsertionStats* stats,
+                         std::vector<uint32_t>* kept) {
+  GreedyInserter gi(grid, options);
+  return gi.run(gridMesh, out, stats, kept);
+}
+
+}  // namespace landmesh

@@ -1,0 +1,154 @@
+#include "landmesh/simplify/greedy_insertion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "landmesh/grid/grid_mesh.hpp"
+#include "landmesh/simplify/simplify_tile.hpp"
+#include "simplify/simplify_test_support.hpp"
+#include "test_support.hpp"
+
+namespace landmesh {
+namespace {
+
+using test::expectConforming;
+using test::expectTileInvariants;
+using test::makeGrid;
+using test::scene;
+using test::windowRect;
+
+// Every property greedyInsertionMesh promises, on one window and bound.
+void expectGreedyResult(const HeightGrid& g, double bound) {
+  const TileMesh in = buildGridMesh(g);
+  GreedyInsertionOptions o;
+  o.bound = bound;
+  TileMesh out;
+  std::vector<uint32_t> kept;
+  GreedyInsertionStats st;
+  ASSERT_TRUE(greedyInsertionMesh(g, in, &out, o, &st, &kept));
+  expectTileInvariants(in, out, g);
+  expectConforming(in, out, g);
+  const VerticalError e = measureVerticalError(out, g, windowRect(g));
+  EXPECT_LE(e.max, bound);
+  EXPECT_LE(st.maxError, bound);
+  EXPECT_EQ(e.samples, measureVerticalError(in, g, windowRect(g)).samples) << "covered pixels changed";
+  ASSERT_EQ(kept.size(), out.positions.size());
+  for (std::size_t v = 0; v < kept.size(); ++v) {
+    EXPECT_TRUE(in.positions[kept[v]] == out.positions[v]);
+    if (v > 0) EXPECT_LT(kept[v - 1], kept[v]) << "vertices not in grid order";
+  }
+  TileMesh again;
+  ASSERT_TRUE(greedyInsertionMesh(g, in, &again, o));
+  EXPECT_TRUE(again == out) << "not deterministic";
+}
+
+TEST(GreedyInsertion, RandomScenesKeepEveryInvariantAndTheBound) {
+  for (uint32_t seed = 1; seed <= 5; ++seed)
+    for (bool holes : {false, true})
+      for (double bound : {0.02, 0.3, 2.0}) {
+        SCOPED_TRACE("seed " + std::to_string(seed) + " holes " + std::to_string(holes) + " bound " +
+                     std::to_string(bound));
+        expectGreedyResult(scene(seed, 40 + 23 * seed, 35 + 17 * seed, holes), bound);
+      }
+}
+
+// Heights that are exactly representable and collinear in many ways (steps,
+// ridges on block diagonals, constant areas): worst pixels land on edges,
+// which must be split, never turned into slivers.
+TEST(GreedyInsertion, LatticeAlignedFeaturesSplitEdges) {
+  std::mt19937 rng(7);
+  for (int k = 0; k < 12; ++k) {
+    const int w = 9 + int(rng() % 40), h = 9 + int(rng() % 40);
+    const int kind = k % 4;
+    HeightGrid g = makeGrid(w, h, 0.5, [&](int i, int j) {
+      switch (kind) {
+        case 0: return float(i == j || i + j == w - 1 ? 3 : 0);         // diagonal ridges
+        case 1: return float((i / 4 + j / 4) % 2 ? 2 : 0);              // checkerboard of steps
+        case 2: return float(i % 8 == 0 || j % 8 == 0 ? 1 : 0);         // lattice lines
+        default: return (rng() % 5 == 0) ? NAN : float(rng() % 3);      // noise with holes
+      }
+    });
+    SCOPED_TRACE("case " + std::to_string(k));
+    expectGreedyResult(g, 0.01);
+  }
+}
+
+TEST(GreedyInsertion, PlaneIsTwoTrianglesAndASpikeIsKept) {
+  // 65 x 65 pixels = one 64-cell block.
+  HeightGrid g = makeGrid(65, 65, 0.2, [](int i, int j) { return float(3 + 0.1 * i - 0.05 * j); });
+  TileMesh out;
+  ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, GreedyInsertionOptions{0.01}));
+  EXPECT_EQ(out.triangles.size(), 2u);
+  // The block's centre lies on its diagonal: the spike splits that edge
+  // (four triangles around it), then the pyramid's faces get refined.
+  g.z[g.index(32, 32)] += 5;
+  GreedyInsertionOptions one;
+  one.bound = 0.5;
+  one.maxTriangles = 3;
+  ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, one));
+  EXPECT_EQ(out.triangles.size(), 4u);
+  bool found = false;
+  for (const Vec3& p : out.positions) found |= p.x == g.xs[32] && p.y == g.ys[32];
+  EXPECT_TRUE(found);
+  expectGreedyResult(g, 0.5);
+  // Off the diagonal: a split into three, then Delaunay flips.
+  g = makeGrid(65, 65, 0.2, [](int i, int j) { return float(i == 20 && j == 50 ? 9 : 0); });
+  ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, GreedyInsertionOptions{0.5}));
+  EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);
+  expectTileInvariants(buildGridMesh(g), out, g);
+}
+
+TEST(GreedyInsertion, TriangleBudgets) {
+  const HeightGrid g = scene(3, 129, 129, false);  // one 128-cell block: two triangles to start
+  const TileMesh in = buildGridMesh(g);
+  GreedyInsertionOptions o;
+  o.bound = 0.001;
+  o.maxTriangles = 300;
+  TileMesh out;
+  ASSERT_TRUE(greedyInsertionMesh(g, in, &out, o));
+  EXPECT_GE(out.triangles.size(), 300u);
+  EXPECT_LE(out.triangles.size(), 303u);
+  expectTileInvariants(in, out, g);
+  // minTriangles: past the bound until the budget is there.
+  o.bound = 100;
+  o.maxTriangles = 0;
+  o.minTriangles = 500;
+  ASSERT_TRUE(greedyInsertionMesh(g, in, &out, o));
+  EXPECT_GE(out.triangles.size(), 500u);
+  EXPECT_LE(out.triangles.size(), 503u);
+}
+
+TEST(GreedyInsertion, RefusesUnevenSpacingAndForeignMeshes) {
+  HeightGrid g = makeGrid(30, 30, 0.2, [](int i, int) { return float(i); });
+  TileMesh in = buildGridMesh(g);
+  TileMesh out;
+  HeightGrid uneven = g;
+  uneven.xs.back() -= 0.05;  // a clipped last block
+  EXPECT_FALSE(greedyInsertionMesh(uneven, buildGridMesh(uneven), &out, GreedyInsertionOptions{}));
+  in.positions[3].z += 1;
+  EXPECT_FALSE(greedyInsertionMesh(g, in, &out, GreedyInsertionOptions{}));
+  const HeightGrid tiny = makeGrid(2, 9, 0.2, [](int, int) { return 1.0f; });
+  EXPECT_FALSE(greedyInsertionMesh(tiny, buildGridMesh(tiny), &out, GreedyInsertionOptions{}));
+}
+
+TEST(GreedyInsertion, RealDsmTiles) {
+  int ran = 0;
+  for (const char* dir : {"ign-bresse-village", "ign-montpellier-centre"}) {
+    const std::string dsm = test::sharedData(std::string(dir) + "/dsm_050cm_holes.tif");
+    if (dsm.empty()) continue;
+    HeightGrid g;
+    ASSERT_TRUE(test::readDsm(dsm, "", &g));
+    for (double bound : {0.1, 0.5, 3.0}) {
+      SCOPED_TRACE(std::string(dir) + " bound " + std::to_string(bound));
+      expectGreedyResult(g, bound);
+    }
+    ++ran;
+  }
+  if (ran == 0) GTEST_SKIP() << "../shared/data is absent (a user's clone has none): real DSM tiles not tested";
+}
+
+}  // namespace
+}  // namespace landmesh
