@@ -36,7 +36,7 @@ struct RunConfig {
   int threads = 0;          // 0: all cores
   int jpegQuality = 85;     // 1..100
   int denseTiles = 0;       // tiles in the dense stages at once; 0: 2 x threads
-  int parkMb = 32;          // MB of packed tiles held in memory while they wait; more goes to temporary files
+  int parkMb = 8;           // MB of packed tiles held in memory while they wait; more goes to temporary files
   bool force = false;       // write into a non-empty folder that is not a landmesh run
   bool resume = false;      // skip the tiles a previous run of the same inputs and options finished
   bool quiet = false;

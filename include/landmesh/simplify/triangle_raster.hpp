@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
@@ -60,40 +59,79 @@ inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
 // missed (a centre on a shared edge is visited for both triangles).
 // visitRow returns false to stop early; the function then returns false,
 // else true.
+// Index searches on a window's centres, started from the regular spacing's
+// guess and corrected by walking (exact for any increasing xs / decreasing
+// ys; one step at most where the last block is clipped).
+inline int firstColumnAtLeast(const HeightGrid& g, const GridFrame& f, double x) {  // first col with xs[col] >= x
+  const int w = g.width;
+  const double guess = std::ceil((x - f.x0) / f.dx);
+  int c = guess <= 0 ? 0 : guess >= w ? w : int(guess);
+  while (c > 0 && g.xs[c - 1] >= x) --c;
+  while (c < w && g.xs[c] < x) ++c;
+  return c;
+}
+inline int lastColumnAtMost(const HeightGrid& g, const GridFrame& f, double x) {  // last col with xs[col] <= x
+  const int w = g.width;
+  const double guess = std::floor((x - f.x0) / f.dx);
+  int c = guess < -1 ? -1 : guess >= w - 1 ? w - 1 : int(guess);
+  while (c < w - 1 && g.xs[c + 1] <= x) ++c;
+  while (c >= 0 && g.xs[c] > x) --c;
+  return c;
+}
+inline int firstRowAtMost(const HeightGrid& g, const GridFrame& f, double y) {  // first row with ys[row] <= y
+  const int h = g.height;
+  const double guess = std::ceil((f.y0 - y) / f.dy);
+  int r = guess <= 0 ? 0 : guess >= h ? h : int(guess);
+  while (r > 0 && g.ys[r - 1] <= y) --r;
+  while (r < h && g.ys[r] > y) ++r;
+  return r;
+}
+inline int lastRowAtLeast(const HeightGrid& g, const GridFrame& f, double y) {  // last row with ys[row] >= y
+  const int h = g.height;
+  const double guess = std::floor((f.y0 - y) / f.dy);
+  int r = guess < -1 ? -1 : guess >= h - 1 ? h - 1 : int(guess);
+  while (r < h - 1 && g.ys[r + 1] >= y) ++r;
+  while (r >= 0 && g.ys[r] < y) --r;
+  return r;
+}
+
 template <class VisitRow>
 bool forEachPixelRowInTriangle(const HeightGrid& g, const GridFrame& f, const Vec3& a, const Vec3& b, const Vec3& c,
                                VisitRow&& visitRow) {
   const double ymin = std::min({a.y, b.y, c.y}), ymax = std::max({a.y, b.y, c.y});
   const double slack = 1e-6;
-  // Index ranges by binary search on the exact centres: a window's last
-  // sampled row/column may be a clipped block, so the spacing is not uniform.
   const double tolY = slack * f.dy;
-  const int rowLo = static_cast<int>(
-      std::lower_bound(g.ys.begin(), g.ys.end(), ymax + tolY, std::greater<double>()) - g.ys.begin());
-  const int rowHi = static_cast<int>(
-      std::upper_bound(g.ys.begin(), g.ys.end(), ymin - tolY, std::greater<double>()) - g.ys.begin()) - 1;
+  const int rowLo = firstRowAtMost(g, f, ymax + tolY);
+  const int rowHi = lastRowAtLeast(g, f, ymin - tolY);
+  if (rowLo > rowHi) return true;
   const Vec3* v[3] = {&a, &b, &c};
   const double tol = slack * f.dx;
+  // Per edge: x on the edge at height y is p.x + ex (y - p.y) / ey.
+  struct Edge {
+    double px, py, ex, ey;
+  } edges[3];
+  for (int e = 0; e < 3; ++e) {
+    const Vec3& p = *v[e];
+    const Vec3& q = *v[(e + 1) % 3];
+    edges[e] = {p.x, p.y, q.x - p.x, q.y - p.y};
+  }
   for (int row = rowLo; row <= rowHi; ++row) {
     const double y = g.ys[row];
     double lo = -INFINITY, hi = INFINITY;
     bool empty = false;
-    for (int e = 0; e < 3 && !empty; ++e) {
-      const Vec3& p = *v[e];
-      const Vec3& q = *v[(e + 1) % 3];
-      const double ex = q.x - p.x, ey = q.y - p.y;
+    for (const Edge& e : edges) {
       // Inside the counter-clockwise edge p->q: ex (y - py) - ey (x - px) >= 0.
-      if (ey == 0) {
-        if (ex * (y - p.y) < -tol * std::fabs(ex)) empty = true;
+      if (e.ey == 0) {
+        if (e.ex * (y - e.py) < -tol * std::fabs(e.ex)) empty = true;
       } else {
-        const double xb = p.x + ex * (y - p.y) / ey;
-        if (ey > 0) hi = std::min(hi, xb + tol);
+        const double xb = e.px + e.ex * (y - e.py) / e.ey;
+        if (e.ey > 0) hi = std::min(hi, xb + tol);
         else lo = std::max(lo, xb - tol);
       }
     }
     if (empty || lo > hi) continue;
-    const int colLo = static_cast<int>(std::lower_bound(g.xs.begin(), g.xs.end(), lo) - g.xs.begin());
-    const int colHi = static_cast<int>(std::upper_bound(g.xs.begin(), g.xs.end(), hi) - g.xs.begin()) - 1;
+    const int colLo = firstColumnAtLeast(g, f, lo);
+    const int colHi = lastColumnAtMost(g, f, hi);
     if (colLo > colHi) continue;
     if (!visitRow(row, colLo, colHi)) return false;
   }
