@@ -248,7 +248,7 @@ class Simplifier {
   Vec3 origin_;
   bool useColor_ = false;
   double colorWeight2_ = 0;
-  double minArea2_ = 0;  // smallest twice-area seen from above a triangle may have (m^2)
+  double minHeight_ = 0;  // smallest height seen from above a triangle may have (metres; hasMinHeight)
 
   // Per kBlock x kBlock pixel block: least-squares plane z = z0 + gx (x - x0)
   // + gy (y - y0) through its valid pixels and the largest residual (NaN-free
@@ -509,7 +509,7 @@ bool Simplifier::forEachNewTriangle(const Plan& p, F&& f) const {
 
 bool Simplifier::fanStaysValid(const Plan& p) const {
   return forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
-    return orient2d(a, b, c) > minArea2_;
+    return hasMinHeight(a, b, c, minHeight_);
   });
 }
 
@@ -966,7 +966,7 @@ int64_t Simplifier::flipPass() {
       const Vec3& pb = mesh_.positions[b];
       const Vec3& pc = mesh_.positions[c];
       const Vec3& pd = mesh_.positions[d];
-      if (!(orient2d(pa, pd, pc) > minArea2_) || !(orient2d(pd, pb, pc) > minArea2_)) continue;
+      if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) continue;
       auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
         if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
         return triError_[t];
@@ -1041,7 +1041,9 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   origin_ = {grid_.xs.front(), grid_.ys.back(), mesh_.positions[mesh_.triangles[0].v[0]].z};
   useColor_ = mesh_.hasColors() && opt_.colorWeight > 0 && opt_.method == SimplifyMethod::kImproved;
   colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
-  minArea2_ = 1e-6 * frame_.dx * frame_.dy;
+  // 1e-4 pixel: a triangle keeps its orientation when written with 1 um
+  // precision (OBJ, VRML text), and never becomes a sliver in a viewer.
+  minHeight_ = 1e-4 * std::min(frame_.dx, frame_.dy);
   targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * stats_.trianglesIn)) : 0;
   double tick = threadCpuSeconds();
   auto lap = [&](double* into) {
@@ -1079,6 +1081,14 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   triError_.assign(mesh_.triangles.size(), TriError{});
   flipped_.assign(n, 0);
   witness_.assign(n, kNone);
+  // Each vertex's first witness is its own pixel: removing a vertex that the
+  // bulk stage inserted as the worst pixel of its triangle mostly fails there.
+  for (uint32_t v = 0; v < n; ++v) {
+    const Vec3& p = mesh_.positions[v];
+    const int col = firstColumnAtLeast(grid_, frame_, p.x), row = firstRowAtMost(grid_, frame_, p.y);
+    if (col < grid_.width && row < grid_.height && grid_.xs[col] == p.x && grid_.ys[row] == p.y)
+      witness_[v] = uint32_t(grid_.index(col, row));
+  }
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);

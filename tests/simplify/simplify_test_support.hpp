@@ -5,6 +5,7 @@
 #include <gdal.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -112,6 +113,15 @@ inline void expectTileInvariants(const TileMesh& in, const TileMesh& out, const 
   for (const Tri& t : out.triangles)
     flipped += !(orient2d(out.positions[t.v[0]], out.positions[t.v[1]], out.positions[t.v[2]]) > 0);
   EXPECT_EQ(flipped, 0) << "flipped or zero-area triangles seen from above";
+  // No sliver thinner than 1e-4 pixel: written with 1 micrometre precision
+  // (OBJ, VRML) a thinner one could become flat or flip.
+  const double minHeight = 1e-4 * std::min(GridFrame::of(g).dx, GridFrame::of(g).dy);
+  int64_t slivers = 0;
+  for (const Tri& t : out.triangles) {
+    const Vec3 &a = out.positions[t.v[0]], &b = out.positions[t.v[1]], &c = out.positions[t.v[2]];
+    slivers += !hasMinHeight(a, b, c, minHeight);
+  }
+  EXPECT_EQ(slivers, 0) << "triangles thinner than 1e-4 pixel seen from above";
   const double ain = projectedArea(in), aout = projectedArea(out);
   EXPECT_NEAR(aout, ain, 1e-9 * ain) << "footprint area changed";
   EXPECT_TRUE(coverage(in, g) == coverage(out, g)) << "covered pixel centres changed (holes or borders moved)";

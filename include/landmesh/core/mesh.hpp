@@ -9,6 +9,8 @@
 // the same integers are bit-identical in both neighbours.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdint>
 #include <vector>
 
@@ -55,6 +57,18 @@ struct Rect {
 // positive when counter-clockwise seen from above.
 inline double orient2d(const Vec3& a, const Vec3& b, const Vec3& c) {
   return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+// True when the triangle is counter-clockwise seen from above and each of
+// its heights (the distance of a vertex from the line through the other
+// two) is at least minHeight metres: a triangle that stays valid when its
+// coordinates are perturbed by much less than minHeight (text output).
+inline bool hasMinHeight(const Vec3& a, const Vec3& b, const Vec3& c, double minHeight) {
+  const double a2 = orient2d(a, b, c);
+  if (!(a2 > 0)) return false;
+  auto len2 = [](const Vec3& p, const Vec3& q) { return (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y); };
+  const double longest = std::max({len2(a, b), len2(b, c), len2(c, a)});
+  return a2 * a2 >= minHeight * minHeight * longest;
 }
 
 }  // namespace landmesh
