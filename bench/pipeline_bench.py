@@ -5,12 +5,15 @@ Generates synthetic town scenes (landmesh synth) of the requested sizes,
 runs `landmesh run` on each with the given options and prints, per size:
 wall seconds, million input pixels per second, peak resident memory, output
 triangles (and the reduction against the grid), thread-seconds per stage,
-CPU utilisation, and the most tiles that waited for neighbours at once.
+CPU utilisation, and the most tiles that waited for neighbours at once; then
+(unless --no-check) `landmesh check` on the written tiles: cracks,
+T-junctions, coverage, and the vertical RMSE and maximum error of the pixels
+within 2 sampled pixels of a seam next to the rest.
 The same numbers go to a JSON-lines file (one object per run) so nightly
 scripts can compare them (scripts/compare_bench.py).
 
     bench/pipeline_bench.py [--build build] [--sizes 6000x6000,24480x11570]
-                            [--work /tmp/landmesh-bench] [--json out.jsonl]
+                            [--work /tmp/landmesh-bench] [--json out.jsonl] [--no-check]
                             [-- extra landmesh run options]
 """
 import argparse
@@ -43,6 +46,9 @@ def main():
     ap.add_argument("--json", default=None, help="append one JSON line per run to this file")
     ap.add_argument("--no-ortho", action="store_true", help="run without the orthophoto (untextured)")
     ap.add_argument("--label", default="", help="free text stored with each JSON line")
+    ap.add_argument("--no-check", action="store_true",
+                    help="skip `landmesh check` (the independent check of the written tiles: cracks, coverage, "
+                         "vertical error in the seam band vs the rest)")
     ap.add_argument("extra", nargs="*", help="extra options for landmesh run (after --)")
     args = ap.parse_args()
     binary = os.path.join(args.build, "landmesh")
@@ -86,6 +92,17 @@ def main():
             "max_waiting_tiles": report["tiles"]["max_waiting_for_neighbours"],
             "stage_thread_s": {k: round(v, 3) for k, v in stages.items()},
         }
+        if not args.no_check:
+            # Independent check of the written OBJ tiles (not timed): watertightness,
+            # and the vertical error within 2 sampled pixels of a seam vs the rest.
+            proc = subprocess.run([binary, "check", "--out", out, "--dsm", os.path.join(scene, "dsm.tif")],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            if proc.returncode != 0:
+                sys.exit(f"pipeline_bench: landmesh check failed ({proc.returncode}): {proc.stderr.strip()}")
+            c = json.loads(proc.stdout.strip().splitlines()[-1])
+            row["check"] = {k: c[k] for k in ["cracks", "t_junctions", "non_manifold_edges", "flipped", "degenerate",
+                                              "uncovered", "covered_twice", "rmse_seam", "max_error_seam",
+                                              "rmse_interior", "max_error_interior"]}
         rows.append(row)
         if args.json:
             with open(args.json, "a") as f:
@@ -101,6 +118,20 @@ def main():
                 f"{r['cpu_utilisation_pct']:.0f}", f"{r['tiles']}", f"{r['max_waiting_tiles']}"]
         vals += [f"{s[k]:.1f}" for k in ["read", "mesh", "simplify", "cut", "stitch", "texture", "write"]]
         print("| " + " | ".join(vals) + " |")
+    checked = [r for r in rows if "check" in r]
+    if checked:
+        cols = ["size", "cracks", "T-junctions", "non-manifold", "flipped", "degenerate", "uncovered", "covered twice",
+                "seam rmse m", "seam max m", "interior rmse m", "interior max m"]
+        print()
+        print("| " + " | ".join(cols) + " |")
+        print("|" + "---|" * len(cols))
+        for r in checked:
+            c = r["check"]
+            vals = [f"{r['width']}x{r['height']}"] + [str(c[k]) for k in ["cracks", "t_junctions", "non_manifold_edges",
+                                                                       "flipped", "degenerate", "uncovered",
+                                                                       "covered_twice"]]
+            vals += [f"{c[k]:.4f}" for k in ["rmse_seam", "max_error_seam", "rmse_interior", "max_error_interior"]]
+            print("| " + " | ".join(vals) + " |")
 
 
 if __name__ == "__main__":

@@ -5,24 +5,21 @@
 #   1. ASan + UBSan build (build-asan, RelWithDebInfo): the unit suite
 #      without the third-party client tests (ctest -LE clients) and one
 #      very slow kill-and-resume test.
-#   2. TSan build (build-tsan): the pipeline and end-to-end tests, which run
-#      the oneTBB flow graph with 2 threads (RunEndToEnd*:SeamBoard*).
-#      Off by default: Debian's libtbb is not built with TSan, so TSan does
-#      not see the happens-before of oneTBB's task hand-off (its scheduler
-#      and small-object allocator sync with uninstrumented atomics) and
-#      reports ~120 races per run on landmesh's own messages (WriteJob
-#      shared_ptrs, result strings, report JSON) that only a suppression of
-#      landmesh frames would hide. Turn it on (LANDMESH_SANITIZER_STEPS) once
-#      oneTBB is built with -fsanitize=thread.
+#   2. TSan build (build-tsan) against a oneTBB built with TSan from
+#      Debian's source of the installed version (scripts/build_tsan_tbb.sh,
+#      into build-tsan-tbb, reused when present): the pipeline and
+#      end-to-end tests, which run the oneTBB flow graph with 2 threads
+#      (RunEndToEnd*:SeamBoard*). With Debian's uninstrumented libtbb TSan
+#      cannot see the happens-before of oneTBB's task hand-off and reports
+#      races on every message passed through the graph.
 #   3. libFuzzer (build-fuzz, clang 14, ASan + UBSan): tile_fuzzer for
 #      ${LANDMESH_FUZZ_SECONDS:-60} s from fuzz/corpus (copied: the seeds in
 #      the tree are not modified); a finding is saved in build-fuzz/findings.
-# Environment: LANDMESH_SANITIZER_STEPS (default "asan fuzz"; all: "asan tsan
-# fuzz") picks steps.
+# Environment: LANDMESH_SANITIZER_STEPS (default "asan tsan fuzz") picks steps.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
-steps="${LANDMESH_SANITIZER_STEPS:-asan fuzz}"
+steps="${LANDMESH_SANITIZER_STEPS:-asan tsan fuzz}"
 
 # clang 14 and its runtime (libFuzzer, sanitizers) for the fuzzer.
 if [[ " $steps " == *" fuzz "* ]]; then
@@ -74,7 +71,9 @@ fi
 
 if [[ " $steps " == *" tsan "* ]]; then
   begin "TSan: build-tsan, landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*'"
-  configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDMESH_SANITIZE=thread
+  run bash scripts/build_tsan_tbb.sh build-tsan-tbb
+  configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDMESH_SANITIZE=thread \
+    -DTBB_DIR="$PWD/build-tsan-tbb/lib/cmake/TBB"
   run ninja -C build-tsan -j "$jobs" landmesh_tests landmesh
   # halt_on_error: the first race fails the test binary (exitcode 66).
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
