@@ -124,10 +124,48 @@ void removeUnusedVertices(TileMesh& mesh) {
 
 }  // namespace
 
-TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides) {
+// Moves vertices within `snap` of an active line onto it, except where a
+// triangle around them would lose its counter-clockwise orientation (those
+// vertices stay where they are).
+void snapToLines(TileMesh& mesh, const double lines[4], const bool active[4], double snap) {
+  const std::size_t n = mesh.positions.size();
+  std::vector<Vec3> moved = mesh.positions;
+  std::vector<char> snapped(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    Vec3& p = moved[v];
+    for (int k = 0; k < 4; ++k) {
+      if (!active[k]) continue;
+      double& c = k < 2 ? p.x : p.y;
+      if (c != lines[k] && std::abs(c - lines[k]) < snap) {
+        c = lines[k];
+        snapped[v] = 1;
+      }
+    }
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const Tri& t : mesh.triangles) {
+      if (!snapped[t.v[0]] && !snapped[t.v[1]] && !snapped[t.v[2]]) continue;
+      if (orient2d(moved[t.v[0]], moved[t.v[1]], moved[t.v[2]]) > 0) continue;
+      for (uint32_t v : t.v)
+        if (snapped[v]) {
+          moved[v] = mesh.positions[v];
+          snapped[v] = 0;
+          changed = true;
+        }
+    }
+  }
+  mesh.positions = std::move(moved);
+}
+
+TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides, double snap) {
   TileMesh mesh = input;
   const HalfPlane planes[4] = {{0, core.xmin, 1.0}, {0, core.xmax, -1.0}, {1, core.ymax, -1.0}, {1, core.ymin, 1.0}};
   const bool active[4] = {sides.west, sides.east, sides.north, sides.south};
+  if (snap > 0) {
+    const double lines[4] = {core.xmin, core.xmax, core.ymax, core.ymin};
+    snapToLines(mesh, lines, active, snap);
+  }
   for (int k = 0; k < 4; ++k) {
     if (active[k]) Clipper(mesh, planes[k]).run();
   }

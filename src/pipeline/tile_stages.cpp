@@ -10,6 +10,7 @@
 #include "landmesh/io/mesh_codec.hpp"
 #include "landmesh/io/tile_formats.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
+#include "landmesh/simplify/triangle_raster.hpp"
 #include "landmesh/texture/texture_tile.hpp"
 
 namespace landmesh {
@@ -88,7 +89,9 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
     const TileKey k = r.key;
     const Rect core = ctx.coreGround(k);
     const CutSides sides = ctx.cutSides(k);
-    TileMesh cut = cutToCore(tile.mesh, core, sides);
+    // Snap within 5e-5 pixel: half the simplifier's smallest triangle height.
+    const GridFrame frame = GridFrame::of(tile.grid);
+    TileMesh cut = cutToCore(tile.mesh, core, sides, 5e-5 * std::min(frame.dx, frame.dy));
     pinSeamEnds(cut, tile.grid, core, sides);
     r.trianglesOut = static_cast<int64_t>(cut.triangles.size());
     const bool has[4] = {sides.west, sides.east, sides.north, sides.south};

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 #include <tuple>
@@ -49,6 +50,40 @@ TEST(CutToCore, KeepsExactlyTheCoreArea) {
   }
   for (const Tri& t : cut.triangles)
     EXPECT_GT(orient2d(cut.positions[t.v[0]], cut.positions[t.v[1]], cut.positions[t.v[2]]), 0.0);
+}
+
+// A fan whose centre lies a few micrometres beside the cut line (what an
+// optimal-placement collapse can leave): every fan edge crossing the line
+// would give its own seam point, all within micrometres of each other, and
+// two such points print as one in a text file (a degenerate triangle). A
+// vertex within `snap` of the line is moved onto it first, so the fan meets
+// the line in one point.
+TEST(CutToCore, VertexBesideTheLineSnapsOntoIt) {
+  TileMesh m;
+  const double line = 5.0;
+  m.positions.push_back({line - 3e-6, 5.0, 1.0});  // the fan's centre
+  const int n = 12;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    m.positions.push_back({line + 2 * std::cos(a), 5.0 + 2 * std::sin(a), 0.0});
+  }
+  for (int k = 0; k < n; ++k) m.triangles.push_back({{0, uint32_t(1 + k), uint32_t(1 + (k + 1) % n)}});
+  const Rect core{line, 0.0, 10.0, 10.0};
+  auto seamPoints = [&](const TileMesh& cut) {
+    std::set<double> ys;
+    for (const Vec3& p : cut.positions)
+      if (p.x == line) ys.insert(p.y);
+    return ys;
+  };
+  const TileMesh plain = cutToCore(m, core, {true, false, false, false});
+  EXPECT_GT(seamPoints(plain).size(), 4u) << "the fan should cross the line in a cluster";
+  const TileMesh snapped = cutToCore(m, core, {true, false, false, false}, 1e-5);
+  const std::set<double> ys = seamPoints(snapped);
+  for (auto it = ys.begin(); it != ys.end() && std::next(it) != ys.end(); ++it)
+    EXPECT_GT(*std::next(it) - *it, 1e-3) << "seam points closer than a millimetre";
+  for (const Tri& t : snapped.triangles)
+    EXPECT_GT(orient2d(snapped.positions[t.v[0]], snapped.positions[t.v[1]], snapped.positions[t.v[2]]), 0.0);
+  EXPECT_NEAR(area2(snapped), area2(plain), 1e-4);
 }
 
 TEST(CutToCore, InactiveSidesAreNotCut) {

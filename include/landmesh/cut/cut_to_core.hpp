@@ -29,6 +29,13 @@ struct CutSides {
 // from above) are dropped; unused vertices are removed; surviving vertices
 // keep their relative order, new ones follow. Colours are interpolated when
 // present. Orientation (counter-clockwise from above) is preserved.
-TileMesh cutToCore(const TileMesh& mesh, const Rect& core, CutSides sides);
+// Before cutting, a vertex closer than `snap` metres to an active line
+// (and not on it) is moved onto it, unless that would flip or flatten one
+// of its triangles: a vertex micrometres beside a line would otherwise give
+// a cluster of seam points micrometres apart, one per crossing edge
+// (slivers; points that print as one). The pipeline passes 5e-5 pixel,
+// half the simplifier's smallest triangle height (hasMinHeight), so no
+// triangle can flip.
+TileMesh cutToCore(const TileMesh& mesh, const Rect& core, CutSides sides, double snap = 0.0);
 
 }  // namespace landmesh
