@@ -20,7 +20,7 @@ void appendUint(std::string& s, uint64_t v) {
   s.append(buf, r.ptr);
 }
 
-constexpr int kXy = 6, kZ = 4, kUv = 7;
+constexpr int kXy = 9, kZ = 4, kUv = 7;
 
 // Appends "x y z" with the writers' precisions (x, y: kXy; z: kZ).
 void appendXyz(std::string& s, double x, double y, double z) {

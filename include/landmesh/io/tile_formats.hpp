@@ -3,7 +3,8 @@
 //
 // Coordinates (DESIGN.md): the mesh is in the raster frame (x = E - x0,
 // y = N - y0, z = height; metres). OBJ writes it as is; VRML writes
-// (x, z, -y). x and y are written with 6 decimals (micrometres), heights
+// (x, z, -y). x and y are written with 9 decimals (nanometres: the cut of
+// a needle fan can put seam points micrometres apart), heights
 // with 4, from the same doubles on both sides of a seam, so seam vertices
 // get identical text. Faces are counter-clockwise seen from above; texture
 // v points north.
