@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
 
   landmesh::RunConfig run;
   std::string formats = "vrml,obj";
+  std::string glbCompression = "none";
   double maxError = run.simplifyOptions.maxError;
   double ratio = 0;
   bool noSimplify = false;
@@ -74,6 +75,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   runCmd->add_option("--stitch-epsilon", run.stitchOptions.epsilon,
                      "Seam stitch-to-point distance, metres (closer points are merged, others split an edge)")
+      ->capture_default_str();
+  runCmd->add_option("--glb-compression", glbCompression,
+                     "Compression of the .glb tiles: none, quantize (KHR_mesh_quantization), meshopt "
+                     "(EXT_meshopt_compression) or quantize,meshopt")
       ->capture_default_str();
   runCmd->add_option("--formats", formats, "Comma-separated outputs: vrml, obj, glb, 3dtiles (glb + tileset.json with levels of detail)")->capture_default_str();
   runCmd->add_option("--threads", run.threads, "Worker threads (0 = all cores); output is identical for any value")
@@ -137,6 +142,8 @@ int main(int argc, char** argv) {
 
   if (runCmd->parsed()) {
     landmesh::Status s = landmesh::parseFormats(formats, &run.formats);
+    if (!s.isOk()) return report(s);
+    s = landmesh::parseGlbCompression(glbCompression, &run.glb);
     if (!s.isOk()) return report(s);
     if (*ratioOpt) {
       if (!(ratio > 0.0 && ratio <= 1.0)) return report(landmesh::Status::badInput("--ratio must be in (0, 1]"));

@@ -1,5 +1,7 @@
 #include "landmesh/pipeline/run_config.hpp"
 
+#include <algorithm>
+
 #include <sstream>
 
 namespace landmesh {
@@ -31,6 +33,36 @@ std::vector<std::string> formatNames(const OutputFormats& f) {
   if (f.glb) names.push_back("glb");
   if (f.tiles3d) names.push_back("3dtiles");
   return names;
+}
+
+Status parseGlbCompression(const std::string& list, GlbOptions* out) {
+  GlbOptions o;
+  if (list == "none") {
+    *out = o;
+    return Status::ok();
+  }
+  std::string item;
+  for (std::size_t start = 0; start <= list.size();) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    item = list.substr(start, comma - start);
+    start = comma + 1;
+    if (item == "quantize") o.quantize = true;
+    else if (item == "meshopt") o.meshopt = true;
+    else
+      return Status::badInput("--glb-compression: unknown entry '" + item +
+                              "' (available: none, quantize, meshopt, quantize,meshopt)");
+  }
+  if (o.meshopt && !glbMeshoptAvailable())
+    return Status::badInput("--glb-compression: meshopt needs a landmesh built with meshoptimizer (libmeshoptimizer-dev)");
+  *out = o;
+  return Status::ok();
+}
+
+std::string glbCompressionName(const GlbOptions& o) {
+  if (o.quantize && o.meshopt) return "quantize,meshopt";
+  if (o.quantize) return "quantize";
+  if (o.meshopt) return "meshopt";
+  return "none";
 }
 
 }  // namespace landmesh

@@ -174,6 +174,7 @@ nlohmann::json runFingerprint(const RunContext& ctx) {
           {"simplify", {c.simplify, c.simplifyOptions.maxError, c.simplifyOptions.ratio, c.simplifyOptions.colorWeight}},
           {"stitch_epsilon", c.stitchOptions.epsilon},
           {"formats", formatNames(c.formats)},
+          {"glb_compression", glbCompressionName(c.glb)},
           {"jpeg_quality", c.jpegQuality}};
 }
 
@@ -204,6 +205,7 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
                             {"sampling", c.tiling.sampling},
                             {"simplify", c.simplify},
                             {"formats", formatNames(c.formats)},
+                            {"glb_compression", glbCompressionName(c.glb)},
                             {"threads", threads},
                             {"dense_tiles", tokens},
                             {"jpeg_quality", c.jpegQuality},

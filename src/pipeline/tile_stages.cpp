@@ -189,7 +189,7 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
     if (st.isOk()) st = put(text.name + ".obj", formatObj(mesh, uv, text));
   }
   if (st.isOk() && ctx.config.formats.vrml) st = put(text.name + ".wrl", formatVrmlTile(mesh, uv, text));
-  if (st.isOk() && ctx.config.formats.glb) st = put(text.name + ".glb", formatGlb(mesh, uv, &jpeg, text, GlbOptions()));
+  if (st.isOk() && ctx.config.formats.glb) st = put(text.name + ".glb", formatGlb(mesh, uv, &jpeg, text, ctx.config.glb));
   // This tile's patch of preview.png, kept for the end of the run (and a resume).
   if (st.isOk() && ctx.level == 0) {
     const PreviewPatch patch = paintPreviewPatch(ctx.preview, core, mesh, uv, rgb.empty() ? nullptr : rgb.data(), tw, th);

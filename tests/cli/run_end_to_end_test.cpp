@@ -228,6 +228,7 @@ TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
       {"run --dsm " + dsm + " --overlap -1" + out, "--overlap"},
       {"run --dsm " + dsm + " --threads -2" + out, "--threads"},
       {"run --dsm " + dsm + " --formats vrml,png" + out, "--formats"},
+      {"run --dsm " + dsm + " --formats glb --glb-compression zip" + out, "--glb-compression"},
       {"run --dsm " + dsm + " --max-error -1" + out, "--max-error"},
       {"run --dsm " + dsm + " --ratio 2" + out, "--ratio"},
       {"run --dsm " + dsm + " --jpeg-quality 0" + out, "--jpeg-quality"},

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <set>
+#include <filesystem>
+#include <cstring>
 #include <functional>
 #include <nlohmann/json.hpp>
 
@@ -68,6 +72,41 @@ TEST(Tileset, BresseTilesetIsAGeoreferencedQuadtree) {
   EXPECT_EQ(leaves, 28);
   EXPECT_EQ(maxDepth, 3);
   EXPECT_TRUE(std::filesystem::exists(out / "tiles" / "lod3" / "0_0.glb"));
+}
+
+// --glb-compression: every glb of every level declares (and requires) the
+// extensions asked for; none by default.
+TEST(Tileset, GlbCompressionOptionReachesEveryTile) {
+  LANDMESH_REQUIRE_SHARED(dsm, "ign-bresse-village/dsm_050cm_holes.tif");
+  auto extensionsOf = [](const std::filesystem::path& glb) {
+    const std::string bytes = test::readText(glb);
+    // GLB: 12-byte header, then the JSON chunk (length, type, text).
+    uint32_t len = 0;
+    std::memcpy(&len, bytes.data() + 12, 4);
+    const json j = json::parse(bytes.substr(20, len));
+    std::set<std::string> ext;
+    if (j.contains("extensionsRequired"))
+      for (const auto& e : j["extensionsRequired"]) ext.insert(e.get<std::string>());
+    return ext;
+  };
+  for (const std::string mode : {"none", "quantize", "quantize,meshopt"}) {
+    SCOPED_TRACE(mode);
+    auto out = test::tempDir("glb_compression");
+    auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --formats 3dtiles --glb-compression " + mode +
+                               " --dsm " + dsm + " --out " + out.string());
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::set<std::string> want;
+    if (mode != "none") want.insert("KHR_mesh_quantization");
+    if (mode == "quantize,meshopt") want.insert("EXT_meshopt_compression");
+    int glbs = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(out / "tiles"))
+      if (e.path().extension() == ".glb") {
+        EXPECT_EQ(extensionsOf(e.path()), want) << e.path();
+        ++glbs;
+      }
+    EXPECT_GT(glbs, 4);
+    EXPECT_EQ(json::parse(test::readText(out / "report.json"))["options"]["glb_compression"], mode);
+  }
 }
 
 }  // namespace

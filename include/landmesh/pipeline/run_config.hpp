@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "landmesh/core/status.hpp"
+#include "landmesh/io/gltf_writer.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
@@ -24,6 +25,12 @@ struct OutputFormats {
 Status parseFormats(const std::string& list, OutputFormats* out);
 std::vector<std::string> formatNames(const OutputFormats& formats);
 
+// Parses --glb-compression: "none", "quantize", "meshopt" or
+// "quantize,meshopt". kBadInput naming the option for anything else, or for
+// meshopt when this build has no meshoptimizer.
+Status parseGlbCompression(const std::string& list, GlbOptions* out);
+std::string glbCompressionName(const GlbOptions& options);
+
 struct RunConfig {
   std::string dsmPath;
   std::string orthoPath;  // empty: untextured, colour plays no part
@@ -33,6 +40,7 @@ struct RunConfig {
   SimplifyOptions simplifyOptions;
   StitchOptions stitchOptions;
   OutputFormats formats;
+  GlbOptions glb;           // KHR_mesh_quantization / EXT_meshopt_compression of every .glb (all levels)
   int threads = 0;          // 0: all cores
   int jpegQuality = 85;     // 1..100
   int denseTiles = 0;       // tiles in the dense stages at once; 0: 2 x threads
