@@ -99,8 +99,11 @@ TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
     waitpid(pid, &status, 0);
     const bool killed = WIFSIGNALED(status);
     interrupted += killed;
-    if (killed) {
-      EXPECT_FALSE(fs::exists(out / "report.json")) << "a killed run left a report that looks finished";
+    // report.json is written last: a run killed before it has none, and one
+    // killed after it (while tearing down) must already be complete.
+    if (killed && fs::exists(out / "report.json")) {
+      EXPECT_EQ(outputs(out).size(), ref.size()) << "a killed run left a report while outputs were missing (trial "
+                                                  << trial << ")";
     }
     // Every file that has its final name is complete.
     if (fs::exists(out / "tiles")) {
