@@ -71,19 +71,26 @@ fi
 
 if [[ " $steps " == *" tsan "* ]]; then
   begin "TSan: build-tsan, landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*'"
-  run bash scripts/build_tsan_tbb.sh build-tsan-tbb
-  configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDMESH_SANITIZE=thread \
-    -DTBB_DIR="$PWD/build-tsan-tbb/lib/cmake/TBB"
-  run ninja -C build-tsan -j "$jobs" landmesh_tests landmesh
-  # halt_on_error: the first race fails the test binary (exitcode 66).
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
-  # TSan needs a narrower mmap layout than some kernels' ASLR gives; setarch -R
-  # turns address randomisation off for this process only.
-  tsan_prefix=()
-  if setarch "$(uname -m)" -R true 2>/dev/null; then tsan_prefix=(setarch "$(uname -m)" -R); fi
-  run "${tsan_prefix[@]}" build-tsan/tests/landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*'
-  unset TSAN_OPTIONS
-  finish "TSan"
+  tbb_status=0
+  run bash scripts/build_tsan_tbb.sh build-tsan-tbb || tbb_status=$?
+  if [ "$tbb_status" -eq 77 ]; then
+    echo "ci_sanitizers: == TSan SKIPPED: no TSan-instrumented oneTBB could be built here (see the line above)"
+  elif [ "$tbb_status" -ne 0 ]; then
+    exit "$tbb_status"
+  else
+    configure build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLANDMESH_SANITIZE=thread \
+      -DTBB_DIR="$PWD/build-tsan-tbb/lib/cmake/TBB"
+    run ninja -C build-tsan -j "$jobs" landmesh_tests landmesh
+    # halt_on_error: the first race fails the test binary (exitcode 66).
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
+    # TSan needs a narrower mmap layout than some kernels' ASLR gives; setarch -R
+    # turns address randomisation off for this process only.
+    tsan_prefix=()
+    if setarch "$(uname -m)" -R true 2>/dev/null; then tsan_prefix=(setarch "$(uname -m)" -R); fi
+    run "${tsan_prefix[@]}" build-tsan/tests/landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*'
+    unset TSAN_OPTIONS
+    finish "TSan"
+  fi
 fi
 
 if [[ " $steps " == *" fuzz "* ]]; then
