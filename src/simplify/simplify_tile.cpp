@@ -15,12 +15,15 @@
 // - Liu et al. (the seed paper, section III.C): segment the tile first;
 //   vertex pairs of complex objects go to the exact heap, big planar regions
 //   go to a bucket-sorted queue with a cheap error that contracts many pairs
-//   per pass.
+//   per pass. Here the bulk stage (greedy insertion, or the RTIN where the
+//   centres are unevenly spaced) does that work from the coarse end before
+//   the heap; the bucket queue runs only without a bulk stage (small
+//   windows).
 //
 // What is added for a 2.5D tile mesh:
 // - every collapse is checked exactly against the DSM pixels under the
 //   changed triangles (the vertical maxError guarantee), and against flips
-//   and zero-area triangles seen from above;
+//   and triangles thinner than 1e-4 pixel seen from above;
 // - collapses run in stages of growing vertical bound (maxError/4,
 //   maxError/2, maxError; or 5 cm doubling upwards in ratio mode) so that small errors go first
 //   and, in ratio mode, the maximum error at the target is kept low;

@@ -106,11 +106,18 @@ class Refiner {
       }
     }
     // Distance of p to each edge (e: v[e] -> v[e+1]).
+    // The nearest edge within snap_ (one p lies exactly on first: splitting
+    // it keeps p at its centre, while a nearby edge would move it).
     int onEdge = -1;
+    double nearest = INFINITY;
     for (int e = 0; e < 3; ++e) {
       const Vec3 &a = *v[e], &b = *v[(e + 1) % 3];
       const double len = std::hypot(b.x - a.x, b.y - a.y);
-      if (orient2d(a, b, p) / len < snap_) onEdge = e;
+      const double dist = orient2d(a, b, p) / len;
+      if (dist < snap_ && std::fabs(dist) < nearest) {
+        nearest = std::fabs(dist);
+        onEdge = e;
+      }
     }
     if (onEdge < 0) {
       const uint32_t n = addVertex(p);
@@ -136,11 +143,49 @@ class Refiner {
       queue_.push_back(t);
       return;
     }
+    auto across = owner_.find(edgeKey(b, a));
+    // An interior edge with p just beside it: p at its own centre, joined to
+    // the four corners of the two triangles, when all four stay counter-
+    // clockwise (a projected p would leave the centre's error at slope x
+    // distance, unbounded on a steep surface).
+    if (across != owner_.end() && orient2d(pa, pb, p) != 0) {
+      const uint32_t u = across->second;
+      const Tri ut = mesh_.triangles[u];
+      uint32_t d = 0;
+      for (int k = 0; k < 3; ++k)
+        if (ut.v[k] != a && ut.v[k] != b) d = ut.v[k];
+      const Vec3 &pc = mesh_.positions[c], &pd = mesh_.positions[d];
+      if (orient2d(pa, p, pc) > 0 && orient2d(p, pb, pc) > 0 && orient2d(pb, p, pd) > 0 && orient2d(p, pa, pd) > 0) {
+        const uint32_t n = addVertex(p);
+        unindexTriangle(t);
+        unindexTriangle(u);
+        setTriangle(u, b, n, d);
+        newTriangle(n, a, d);
+        setTriangle(t, a, n, c);
+        newTriangle(n, b, c);
+        return;
+      }
+      // Otherwise p at its centre inside whichever of the two triangles
+      // holds it strictly (three triangles; the one on edge a-b is thin but
+      // counter-clockwise, and the centre's error is zero).
+      const bool inT = orient2d(pa, pb, p) > 0;
+      const uint32_t host = inT ? t : u;
+      const Tri h = mesh_.triangles[host];
+      const Vec3 &h0 = mesh_.positions[h.v[0]], &h1 = mesh_.positions[h.v[1]], &h2 = mesh_.positions[h.v[2]];
+      if (orient2d(h0, h1, p) > 0 && orient2d(h1, h2, p) > 0 && orient2d(h2, h0, p) > 0) {
+        const uint32_t n = addVertex(p);
+        unindexTriangle(host);
+        setTriangle(host, h.v[0], h.v[1], n);
+        newTriangle(h.v[1], h.v[2], n);
+        newTriangle(h.v[2], h.v[0], n);
+        if (!inT) queue_.push_back(t);  // t's other pixels
+        return;
+      }
+    }
     p.x = pa.x + s * ex;
     p.y = pa.y + s * ey;
     if (ex == 0) p.x = pa.x;  // keep axis-parallel edges exactly on their line
     if (ey == 0) p.y = pa.y;
-    auto across = owner_.find(edgeKey(b, a));
     const uint32_t n = addVertex(p);
     unindexTriangle(t);
     if (across != owner_.end()) {

@@ -98,5 +98,27 @@ TEST(RefineToMaxError, TerminatesWithKilometrePixelsAndATightBound) {
   for (const Tri& t : m.triangles) EXPECT_GT(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]), 0.0);
 }
 
+// A pixel centre a fraction of a micrometre beside an edge, under a spike
+// (fuzzer finding): projecting it onto the edge moved the new vertex off
+// the centre, and on a steep surface that left the centre far outside the
+// bound. It is inserted at the centre itself, joined to the four corners.
+TEST(RefineToMaxError, PixelBesideAnEdgeIsInsertedAtItsCentre) {
+  HeightGrid g;
+  g.width = g.height = 10;
+  for (int i = 0; i < g.width; ++i) g.xs.push_back(i + 0.5);
+  for (int j = 0; j < g.height; ++j) g.ys.push_back(g.height - j - 0.5);
+  g.z.assign(100, 0.0f);
+  g.z[g.index(2, 7)] = 1.0e6f;  // centre (2.5, 2.5)
+  TileMesh m;
+  // The diagonal a-c passes 2e-7 m above (2.5, 2.5).
+  m.positions = {{0.5, 0.5, 0}, {9.5, 0.5, 0}, {9.5, 9.5 + 9e-7, 0}, {0.5, 9.5, 0}};
+  m.triangles = {{{0, 1, 2}}, {{0, 2, 3}}};
+  const Rect region{0, 0, 10, 10};
+  const RefineStats stats = refineToMaxError(m, g, region, 0.001);
+  EXPECT_EQ(stats.unfixable, 0);
+  EXPECT_LE(measureVerticalError(m, g, region).max, 0.001 + 1e-9);
+  for (const Tri& t : m.triangles) EXPECT_GT(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]), 0.0);
+}
+
 }  // namespace
 }  // namespace landmesh

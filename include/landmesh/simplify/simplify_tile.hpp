@@ -1,8 +1,11 @@
 // Step 3 of the method: simplification of one tile window's grid mesh with
 // the improved quadric error metric of Liu et al. (Garland & Heckbert 1997
 // edge collapse; colour in the metric as Garland & Heckbert 1998 / Hoppe
-// 1999; segmentation into planar regions handled by a bucket queue with a
-// cheap error, complex objects by the exact heap).
+// 1999). The bulk of flat ground and roofs is handled first, in one pass
+// over the pixels (greedy insertion from the coarse end, see
+// greedy_insertion.hpp: the role of the paper's planar-region bucket queue,
+// which only runs where there is no bulk stage); the exact heap then works
+// on what is left, mostly complex objects.
 //
 // Frame and units: the raster frame of core/mesh.hpp (metres).
 #pragma once
