@@ -75,6 +75,22 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
 
 // Composes preview.png from the tiles' patches (bounded: one picture of at
 // most kPreviewMaxSide pixels a side). Tiles without a patch stay black.
+// Every tile allocates and frees the same large buffers (grid, grid mesh,
+// simplifier: ~20 MB). Above glibc's mmap threshold each would be a fresh
+// mapping, faulted in page by page for every tile (a page fault costs about
+// 10 us on a virtual machine: buildGridMesh of a 528^2 window took 50 ms
+// instead of 3.4 ms). So big blocks come from the heap and stay in the
+// process between tiles (process-wide glibc settings), and freed memory is
+// returned every kTrimEveryTiles tiles (peak memory 24480 x 11570 vs
+// 6000 x 6000: +5.7 % at 48; +18 % without trimming; time -18 to -24 %).
+constexpr int kTrimEveryTiles = 48;
+void keepTileBuffersInProcess() {
+#ifdef M_MMAP_THRESHOLD
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 Status writePreview(const RunContext& ctx) {
   const PreviewGrid& g = ctx.preview;
   std::vector<uint8_t> rgb(static_cast<std::size_t>(g.width) * g.height * 3, 0);
@@ -303,8 +319,9 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
     totals.add(*result);
     progress.tileDone(!result->status.isOk());
     // Give freed tile memory back to the system now and then, so that a long
-    // run's resident memory does not creep up with heap fragmentation.
-    if (++written % 8 == 0) malloc_trim(0);
+    // run's resident memory does not creep up with heap fragmentation; not
+    // after every tile: the next tiles fault their buffers back in.
+    if (++written % kTrimEveryTiles == 0) malloc_trim(0);
     return flow::continue_msg();
   });
 
@@ -322,6 +339,7 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
 }
 
 Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
+  keepTileBuffersInProcess();
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
