@@ -82,8 +82,9 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
 // instead of 3.4 ms). So big blocks come from the heap and stay in the
 // process between tiles (process-wide glibc settings), and freed memory is
 // returned every kTrimEveryTiles tiles (peak memory 24480 x 11570 vs
-// 6000 x 6000: +5.7 % at 48; +18 % without trimming; time -18 to -24 %).
-constexpr int kTrimEveryTiles = 48;
+// 6000 x 6000: +4.7 % at 24, +5.7 to +10 % at 48, +18 % without trimming;
+// end to end 20 to 25 % faster than trimming every 8 tiles).
+constexpr int kTrimEveryTiles = 24;
 void keepTileBuffersInProcess() {
 #ifdef M_MMAP_THRESHOLD
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
