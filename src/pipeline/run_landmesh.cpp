@@ -73,8 +73,6 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
   return Status::ok();
 }
 
-// Composes preview.png from the tiles' patches (bounded: one picture of at
-// most kPreviewMaxSide pixels a side). Tiles without a patch stay black.
 // Every tile allocates and frees the same large buffers (grid, grid mesh,
 // simplifier: ~20 MB). Above glibc's mmap threshold each would be a fresh
 // mapping, faulted in page by page for every tile (a page fault costs about
@@ -92,6 +90,8 @@ void keepTileBuffersInProcess() {
 #endif
 }
 
+// Composes preview.png from the tiles' patches (bounded: one picture of at
+// most kPreviewMaxSide pixels a side). Tiles without a patch stay black.
 Status writePreview(const RunContext& ctx) {
   const PreviewGrid& g = ctx.preview;
   std::vector<uint8_t> rgb(static_cast<std::size_t>(g.width) * g.height * 3, 0);
