@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <vector>
 
@@ -87,6 +88,12 @@ class GreedyInserter {
   void rotateTo(uint32_t t, int k);
   void insert(uint32_t t, uint32_t pixel);
   void legalize(uint32_t t);  // edge 0 of t, whose apex v[2] is the new point
+  // The triangles around a new point: marked for rescanning, then their outer
+  // edges (edge 0) legalized.
+  void settle(std::initializer_list<uint32_t> around) {
+    for (uint32_t t : around) touch(t);
+    for (uint32_t t : around) legalize(t);
+  }
 
   const HeightGrid& g_;
   GreedyInsertionOptions o_;
@@ -242,12 +249,7 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
     t_.push_back(Tri3{{x.v[2], x.v[0], P}, {x.n[2], t, t1}});
     link(x.n[1], t, t1);
     link(x.n[2], t, t2);
-    touch(t);
-    touch(t1);
-    touch(t2);
-    legalize(t);
-    legalize(t1);
-    legalize(t2);
+    settle({t, t1, t2});
   } else {
     // On edge k: split t and the triangle across that edge.
     int k = o[0] == 0 ? 0 : o[1] == 0 ? 1 : 2;
@@ -260,10 +262,7 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
       t_[t] = Tri3{{c, a, P}, {x.n[2], kNone, tB}};
       t_.push_back(Tri3{{b, c, P}, {x.n[1], t, kNone}});
       link(x.n[1], t, tB);
-      touch(t);
-      touch(tB);
-      legalize(t);
-      legalize(tB);
+      settle({t, tB});
     } else {
       int f = 0;
       while (t_[u].v[f] != b) ++f;
@@ -279,14 +278,7 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
       t_.push_back(Tri3{{d, b, P}, {y.n[2], tB, u}});
       link(x.n[1], t, tB);
       link(y.n[2], u, uB);
-      touch(t);
-      touch(tB);
-      touch(u);
-      touch(uB);
-      legalize(t);
-      legalize(tB);
-      legalize(u);
-      legalize(uB);
+      settle({t, tB, u, uB});
     }
   }
   ++stats_.insertions;

@@ -120,14 +120,20 @@ class Refiner {
       }
     }
     if (onEdge < 0) {
-      const uint32_t n = addVertex(p);
-      unindexTriangle(t);
-      setTriangle(t, tri.v[0], tri.v[1], n);
-      newTriangle(tri.v[1], tri.v[2], n);
-      newTriangle(tri.v[2], tri.v[0], n);
+      splitInThree(t, p);
       return;
     }
     splitEdge(t, onEdge, p);
+  }
+
+  // Replaces triangle t by three around p, which lies strictly inside it.
+  void splitInThree(uint32_t t, const Vec3& p) {
+    const Tri tri = mesh_.triangles[t];
+    const uint32_t n = addVertex(p);
+    unindexTriangle(t);
+    setTriangle(t, tri.v[0], tri.v[1], n);
+    newTriangle(tri.v[1], tri.v[2], n);
+    newTriangle(tri.v[2], tri.v[0], n);
   }
 
   // Splits edge e of triangle t (and of its neighbour across it) at p,
@@ -173,11 +179,7 @@ class Refiner {
       const Tri h = mesh_.triangles[host];
       const Vec3 &h0 = mesh_.positions[h.v[0]], &h1 = mesh_.positions[h.v[1]], &h2 = mesh_.positions[h.v[2]];
       if (orient2d(h0, h1, p) > 0 && orient2d(h1, h2, p) > 0 && orient2d(h2, h0, p) > 0) {
-        const uint32_t n = addVertex(p);
-        unindexTriangle(host);
-        setTriangle(host, h.v[0], h.v[1], n);
-        newTriangle(h.v[1], h.v[2], n);
-        newTriangle(h.v[2], h.v[0], n);
+        splitInThree(host, p);
         if (!inT) queue_.push_back(t);  // t's other pixels
         return;
       }
