@@ -371,7 +371,7 @@ void Simplifier::classifyVertices() {
     for (uint32_t w : prevs)
       if (!std::binary_search(nexts.begin(), nexts.end(), w)) { inEnd = w; ++boundary; }
     if (boundary == 0) { kind_[v] = kFree; continue; }
-    if (boundary != 2 || outEnd == kNone || inEnd == kNone) continue;
+    if (boundary != 2 || outEnd == kNone || inEnd == kNone || !opt_.bordersSlide) continue;
     const Vec3& p = mesh_.positions[v];
     const Vec3& po = mesh_.positions[outEnd];
     const Vec3& pi = mesh_.positions[inEnd];

@@ -1,0 +1,226 @@
+#include "landmesh/lod/border_lines.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+#include <utility>
+
+namespace landmesh {
+namespace {
+
+constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
+
+class BorderSimplifier {
+ public:
+  explicit BorderSimplifier(TileMesh& mesh) : mesh_(mesh) {
+    const std::size_t n = mesh_.positions.size();
+    out_.assign(n, kNone);
+    in_.assign(n, kNone);
+    manifold_.assign(n, 1);
+    tris_.assign(n, {});
+    alive_.assign(mesh_.triangles.size(), 1);
+    std::unordered_map<uint64_t, uint32_t> directed;
+    directed.reserve(mesh_.triangles.size() * 3);
+    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
+      const Tri& tr = mesh_.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        directed.emplace(edgeKey(tr.v[k], tr.v[(k + 1) % 3]), t);
+        tris_[tr.v[k]].push_back(t);
+      }
+    }
+    // Boundary edges: a -> b without b -> a. Counter-clockwise triangles
+    // give a counter-clockwise outer boundary.
+    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
+      const Tri& tr = mesh_.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = tr.v[k], b = tr.v[(k + 1) % 3];
+        if (directed.count(edgeKey(b, a))) continue;
+        if (out_[a] != kNone) manifold_[a] = 0;
+        if (in_[b] != kNone) manifold_[b] = 0;
+        out_[a] = b;
+        in_[b] = a;
+      }
+    }
+  }
+
+  void run(const std::vector<SeamLine>& lines, double tolerance) {
+    std::vector<uint32_t> drop;
+    for (const SeamLine& line : lines) {
+      // Chains: start where the boundary arrives on the line from off it.
+      for (uint32_t s = 0; s < mesh_.positions.size(); ++s) {
+        if (out_[s] == kNone || !onLine(line, s) || !onLine(line, out_[s])) continue;
+        if (manifold_[s] && in_[s] != kNone && onLine(line, in_[s])) continue;  // not a chain start
+        std::vector<uint32_t> chain{s};
+        uint32_t v = out_[s];
+        while (true) {
+          chain.push_back(v);
+          if (!manifold_[v] || out_[v] == kNone || !onLine(line, out_[v]) || out_[v] == s) break;
+          v = out_[v];
+        }
+        ++stats_.chains;
+        // Canonical order: increasing along the line (the neighbour walks it the other way).
+        if (line.along(mesh_.positions[chain.front()]) > line.along(mesh_.positions[chain.back()]))
+          std::reverse(chain.begin(), chain.end());
+        std::vector<double> along(chain.size()), z(chain.size());
+        for (std::size_t i = 0; i < chain.size(); ++i) {
+          along[i] = line.along(mesh_.positions[chain[i]]);
+          z[i] = mesh_.positions[chain[i]].z;
+        }
+        bool increasing = true;
+        for (std::size_t i = 1; i < chain.size(); ++i) increasing = increasing && along[i] > along[i - 1];
+        if (!increasing) continue;  // not a straight run (never for a valid mesh): keep it all
+        const std::vector<std::size_t> keep = profileKeep(along, z, tolerance);
+        std::vector<uint8_t> kept(chain.size(), 0);
+        for (std::size_t i : keep) kept[i] = 1;
+        for (std::size_t i = 1; i + 1 < chain.size(); ++i)
+          if (!kept[i]) drop.push_back(chain[i]);
+      }
+    }
+    for (uint32_t v : drop) {
+      if (removeBorderVertex(v)) ++stats_.removed;
+      else ++stats_.unremovable;
+    }
+    compact();
+  }
+
+  BorderLineStats stats() const { return stats_; }
+
+ private:
+  bool onLine(const SeamLine& line, uint32_t v) const { return line.contains(mesh_.positions[v]); }
+
+  // Triangulates v's star again without v. The star of a border point is a
+  // fan v -> a = out(v), l1, ..., b = in(v); without v it is the simple
+  // counter-clockwise polygon a, l1, ..., b closed by the border segment
+  // b -> a, which ear clipping triangulates (shortest new edge first).
+  bool removeBorderVertex(uint32_t v) {
+    if (!manifold_[v] || out_[v] == kNone || in_[v] == kNone) return false;
+    std::unordered_map<uint32_t, uint32_t> next;  // l -> the following link point around v
+    std::vector<uint32_t> fan;
+    for (uint32_t t : tris_[v]) {
+      if (!alive_[t]) continue;
+      const Tri& tr = mesh_.triangles[t];
+      const int k = tr.v[0] == v ? 0 : (tr.v[1] == v ? 1 : 2);
+      if (!next.emplace(tr.v[(k + 1) % 3], tr.v[(k + 2) % 3]).second) return false;
+      fan.push_back(t);
+    }
+    std::vector<uint32_t> poly{out_[v]};
+    while (poly.back() != in_[v]) {
+      auto it = next.find(poly.back());
+      if (it == next.end() || poly.size() > fan.size()) return false;
+      poly.push_back(it->second);
+    }
+    if (poly.size() != fan.size() + 1 || poly.size() < 3) return false;
+    std::vector<Tri> made;
+    if (!earClip(poly, &made)) return false;
+    for (uint32_t t : fan) alive_[t] = 0;
+    for (const Tri& tr : made) {
+      const uint32_t t = static_cast<uint32_t>(mesh_.triangles.size());
+      mesh_.triangles.push_back(tr);
+      alive_.push_back(1);
+      for (uint32_t w : tr.v) tris_[w].push_back(t);
+    }
+    const uint32_t a = out_[v], b = in_[v];
+    out_[b] = a;
+    in_[a] = b;
+    out_[v] = in_[v] = kNone;
+    return true;
+  }
+
+  bool earClip(std::vector<uint32_t> poly, std::vector<Tri>* made) const {
+    auto P = [&](uint32_t i) -> const Vec3& { return mesh_.positions[i]; };
+    while (poly.size() > 3) {
+      const std::size_t n = poly.size();
+      std::size_t best = n;
+      double bestLen = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < n; ++i) {
+        const uint32_t p = poly[(i + n - 1) % n], c = poly[i], q = poly[(i + 1) % n];
+        if (!(orient2d(P(p), P(c), P(q)) > 0)) continue;
+        bool empty = true;
+        for (std::size_t j = 0; j < n && empty; ++j) {
+          const uint32_t w = poly[j];
+          if (w == p || w == c || w == q) continue;
+          empty = !(orient2d(P(p), P(c), P(w)) >= 0 && orient2d(P(c), P(q), P(w)) >= 0 &&
+                    orient2d(P(q), P(p), P(w)) >= 0);
+        }
+        if (!empty) continue;
+        const double dx = P(q).x - P(p).x, dy = P(q).y - P(p).y, len = dx * dx + dy * dy;
+        if (len < bestLen) bestLen = len, best = i;
+      }
+      if (best == n) return false;
+      made->push_back({{poly[(best + n - 1) % n], poly[best], poly[(best + 1) % n]}});
+      poly.erase(poly.begin() + static_cast<std::ptrdiff_t>(best));
+    }
+    if (!(orient2d(P(poly[0]), P(poly[1]), P(poly[2])) > 0)) return false;
+    made->push_back({{poly[0], poly[1], poly[2]}});
+    return true;
+  }
+
+  void compact() {
+    std::vector<uint32_t> index(mesh_.positions.size(), kNone);
+    std::vector<Tri> tris;
+    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
+      if (!alive_[t]) continue;
+      tris.push_back(mesh_.triangles[t]);
+      for (uint32_t w : mesh_.triangles[t].v) index[w] = 0;
+    }
+    TileMesh out;
+    for (uint32_t v = 0; v < mesh_.positions.size(); ++v) {
+      if (index[v] == kNone) continue;
+      index[v] = static_cast<uint32_t>(out.positions.size());
+      out.positions.push_back(mesh_.positions[v]);
+      if (mesh_.hasColors()) out.colors.push_back(mesh_.colors[v]);
+    }
+    for (Tri& tr : tris)
+      for (uint32_t& w : tr.v) w = index[w];
+    out.triangles = std::move(tris);
+    mesh_ = std::move(out);
+  }
+
+  TileMesh& mesh_;
+  std::vector<uint32_t> out_, in_;  // boundary successor / predecessor, kNone if not on the boundary
+  std::vector<uint8_t> manifold_;   // at most one boundary edge out and in
+  std::vector<std::vector<uint32_t>> tris_;
+  std::vector<uint8_t> alive_;
+  BorderLineStats stats_;
+};
+
+}  // namespace
+
+std::vector<std::size_t> profileKeep(const std::vector<double>& along, const std::vector<double>& z, double tolerance) {
+  const std::size_t n = along.size();
+  if (n == 0) return {};
+  std::vector<uint8_t> keep(n, 0);
+  keep.front() = keep.back() = 1;
+  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, n - 1}};
+  while (!todo.empty()) {
+    const auto [i, j] = todo.back();
+    todo.pop_back();
+    if (j <= i + 1) continue;
+    std::size_t worst = i;
+    double worstDev = tolerance;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      const double t = (along[k] - along[i]) / (along[j] - along[i]);
+      const double dev = std::fabs(z[k] - (z[i] + t * (z[j] - z[i])));
+      if (dev > worstDev) worstDev = dev, worst = k;
+    }
+    if (worst == i) continue;
+    keep[worst] = 1;
+    todo.push_back({i, worst});
+    todo.push_back({worst, j});
+  }
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < n; ++k)
+    if (keep[k]) out.push_back(k);
+  return out;
+}
+
+BorderLineStats simplifyBorderLines(TileMesh& mesh, const std::vector<SeamLine>& lines, double tolerance) {
+  BorderSimplifier s(mesh);
+  s.run(lines, tolerance);
+  return s.stats();
+}
+
+}  // namespace landmesh

@@ -1,0 +1,206 @@
+#include "landmesh/lod/lod_parent.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <unordered_map>
+
+#include "landmesh/stitch/refine_vertical_error.hpp"
+
+namespace landmesh {
+namespace {
+
+struct PositionHash {
+  std::size_t operator()(const Vec3& p) const {
+    uint64_t h = 1469598103934665603ull;
+    for (double d : {p.x, p.y, p.z}) {
+      uint64_t bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      h = (h ^ bits) * 1099511628211ull;
+      h ^= h >> 29;
+    }
+    return static_cast<std::size_t>(h);
+  }
+};
+
+// Parent heights: the children's block sums added up, divided by the counts.
+HeightGrid parentGrid(const std::vector<const LodPiece*>& children, const LodParentSpec& spec) {
+  HeightGrid g;
+  g.width = static_cast<int>(spec.core.width());
+  g.height = static_cast<int>(spec.core.height());
+  g.xs.resize(static_cast<std::size_t>(g.width));
+  g.ys.resize(static_cast<std::size_t>(g.height));
+  for (int i = 0; i < g.width; ++i) g.xs[static_cast<std::size_t>(i)] = spec.frame.columnX(spec.core.x0 + i);
+  for (int j = 0; j < g.height; ++j) g.ys[static_cast<std::size_t>(j)] = spec.frame.rowY(spec.core.y0 + j);
+  std::vector<double> sum(static_cast<std::size_t>(g.width) * g.height, 0.0);
+  std::vector<int> count(sum.size(), 0);
+  for (const LodPiece* c : children) {
+    for (int j = 0; j < c->ph; ++j)
+      for (int i = 0; i < c->pw; ++i) {
+        const int64_t gi = c->px0 + i - spec.core.x0, gj = c->py0 + j - spec.core.y0;
+        if (gi < 0 || gj < 0 || gi >= g.width || gj >= g.height) continue;
+        const std::size_t from = static_cast<std::size_t>(j) * c->pw + i;
+        const std::size_t to = g.index(static_cast<int>(gi), static_cast<int>(gj));
+        sum[to] += c->sum[from];
+        count[to] += c->count[from];
+      }
+  }
+  g.z.resize(sum.size());
+  for (std::size_t k = 0; k < sum.size(); ++k)
+    g.z[k] = count[k] > 0 ? static_cast<float>(sum[k] / count[k]) : std::numeric_limits<float>::quiet_NaN();
+  return g;
+}
+
+// The parent texture: every texel takes the child texel under its centre
+// (the children's textures are already at the parent's resolution).
+std::vector<uint8_t> parentTexture(const std::vector<const LodPiece*>& children, const LodParentSpec& spec) {
+  const int W = spec.textureW, H = spec.textureH;
+  std::vector<uint8_t> rgb(static_cast<std::size_t>(W) * H * 3, 0);
+  const Rect& p = spec.coreGround;
+  for (int j = 0; j < H; ++j) {
+    const double y = p.ymax - (j + 0.5) / H * (p.ymax - p.ymin);
+    for (int i = 0; i < W; ++i) {
+      const double x = p.xmin + (i + 0.5) / W * (p.xmax - p.xmin);
+      for (const LodPiece* c : children) {
+        const Rect& r = c->core;
+        if (c->rgb.empty() || x < r.xmin || x > r.xmax || y < r.ymin || y > r.ymax) continue;
+        const int ci = std::clamp(static_cast<int>((x - r.xmin) / (r.xmax - r.xmin) * c->tw), 0, c->tw - 1);
+        const int cj = std::clamp(static_cast<int>((r.ymax - y) / (r.ymax - r.ymin) * c->th), 0, c->th - 1);
+        std::memcpy(&rgb[(static_cast<std::size_t>(j) * W + i) * 3],
+                    &c->rgb[(static_cast<std::size_t>(cj) * c->tw + ci) * 3], 3);
+        break;
+      }
+    }
+  }
+  return rgb;
+}
+
+}  // namespace
+
+std::size_t LodPiece::bytes() const {
+  return mesh.positions.size() * sizeof(Vec3) + mesh.colors.size() * sizeof(Rgb) + mesh.triangles.size() * sizeof(Tri) +
+         sum.size() * sizeof(float) + count.size() + rgb.size();
+}
+
+std::vector<uint8_t> halveImage(const uint8_t* rgb, int w, int h, int* outW, int* outH) {
+  const int hw = (w + 1) / 2, hh = (h + 1) / 2;
+  std::vector<uint8_t> out(static_cast<std::size_t>(hw) * hh * 3);
+  for (int j = 0; j < hh; ++j)
+    for (int i = 0; i < hw; ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        int s = 0, n = 0;
+        for (int dj = 0; dj < 2; ++dj)
+          for (int di = 0; di < 2; ++di) {
+            const int x = 2 * i + di, y = 2 * j + dj;
+            if (x >= w || y >= h) continue;
+            s += rgb[(static_cast<std::size_t>(y) * w + x) * 3 + ch];
+            ++n;
+          }
+        out[(static_cast<std::size_t>(j) * hw + i) * 3 + ch] = static_cast<uint8_t>((s + n / 2) / n);
+      }
+  *outW = hw;
+  *outH = hh;
+  return out;
+}
+
+LodPiece makeLodPiece(TileKey key, TileMesh mesh, const HeightGrid& grid, int64_t gridX0, int64_t gridY0,
+                      const PixelRect& core, const Rect& coreGround, const uint8_t* rgb, int tw, int th) {
+  LodPiece p;
+  p.key = key;
+  p.mesh = std::move(mesh);
+  p.mesh.colors.clear();
+  p.core = coreGround;
+  p.px0 = core.x0 >> 1;
+  p.py0 = core.y0 >> 1;
+  p.pw = static_cast<int>(((core.x1 + 1) >> 1) - p.px0);
+  p.ph = static_cast<int>(((core.y1 + 1) >> 1) - p.py0);
+  p.sum.assign(static_cast<std::size_t>(p.pw) * p.ph, 0.0f);
+  p.count.assign(p.sum.size(), 0);
+  for (int64_t y = core.y0; y < core.y1; ++y)
+    for (int64_t x = core.x0; x < core.x1; ++x) {
+      const int gi = static_cast<int>(x - gridX0), gj = static_cast<int>(y - gridY0);
+      if (gi < 0 || gj < 0 || gi >= grid.width || gj >= grid.height) continue;
+      const float z = grid.at(gi, gj);
+      if (std::isnan(z)) continue;
+      const std::size_t k = static_cast<std::size_t>((y >> 1) - p.py0) * p.pw + static_cast<std::size_t>((x >> 1) - p.px0);
+      p.sum[k] += z;
+      ++p.count[k];
+    }
+  if (rgb && tw > 0 && th > 0) p.rgb = halveImage(rgb, tw, th, &p.tw, &p.th);
+  return p;
+}
+
+std::vector<SeamLine> lodBorderLines(const TileMesh& mesh, const Rect& coreGround, bool west, bool east, bool north,
+                                     bool south) {
+  double xmin = coreGround.xmin, xmax = coreGround.xmax, ymin = coreGround.ymin, ymax = coreGround.ymax;
+  if (!mesh.positions.empty()) {
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (const Vec3& p : mesh.positions) {
+      lo[0] = std::min(lo[0], p.x), hi[0] = std::max(hi[0], p.x);
+      lo[1] = std::min(lo[1], p.y), hi[1] = std::max(hi[1], p.y);
+    }
+    if (!west) xmin = lo[0];
+    if (!east) xmax = hi[0];
+    if (!south) ymin = lo[1];
+    if (!north) ymax = hi[1];
+  }
+  return {{true, xmin}, {true, xmax}, {false, ymax}, {false, ymin}};
+}
+
+TileMesh weldMeshes(const std::vector<const TileMesh*>& meshes) {
+  TileMesh out;
+  std::unordered_map<Vec3, uint32_t, PositionHash> index;
+  std::size_t total = 0;
+  for (const TileMesh* m : meshes) total += m->positions.size();
+  index.reserve(total);
+  std::vector<uint32_t> map;
+  for (const TileMesh* m : meshes) {
+    map.resize(m->positions.size());
+    for (std::size_t v = 0; v < m->positions.size(); ++v) {
+      auto [it, fresh] = index.emplace(m->positions[v], static_cast<uint32_t>(out.positions.size()));
+      if (fresh) out.positions.push_back(m->positions[v]);
+      map[v] = it->second;
+    }
+    for (Tri t : m->triangles) {
+      for (uint32_t& w : t.v) w = map[w];
+      out.triangles.push_back(t);
+    }
+  }
+  return out;
+}
+
+LodParent buildLodParent(std::vector<const LodPiece*> children, const LodParentSpec& spec) {
+  std::sort(children.begin(), children.end(), [](const LodPiece* a, const LodPiece* b) {
+    return a->key.row != b->key.row ? a->key.row < b->key.row : a->key.col < b->key.col;
+  });
+  LodParent out;
+  std::vector<const TileMesh*> meshes;
+  for (const LodPiece* c : children) {
+    meshes.push_back(&c->mesh);
+    out.trianglesMerged += static_cast<int64_t>(c->mesh.triangles.size());
+  }
+  out.grid = parentGrid(children, spec);
+  TileMesh mesh = weldMeshes(meshes);
+  // The border goes first, with half the bound (the triangles that lean on
+  // it get the rest), then the interior with the border locked.
+  const std::vector<SeamLine> lines = lodBorderLines(mesh, spec.coreGround, spec.west, spec.east, spec.north, spec.south);
+  out.border = simplifyBorderLines(mesh, lines, 0.5 * spec.maxError);
+  SimplifyOptions so = spec.simplify;
+  so.maxError = spec.maxError;
+  so.ratio = 0;
+  so.predecimate = false;
+  so.bordersSlide = false;
+  mesh = simplifyTile(out.grid, std::move(mesh), so);
+  out.refined = refineToMaxError(mesh, out.grid, spec.coreGround, spec.maxError).inserted;
+  out.error = measureVerticalError(mesh, out.grid, spec.coreGround);
+  out.mesh = std::move(mesh);
+  if (spec.textureW > 0 && spec.textureH > 0) {
+    bool any = false;
+    for (const LodPiece* c : children) any = any || !c->rgb.empty();
+    if (any) out.rgb = parentTexture(children, spec);
+  }
+  return out;
+}
+
+}  // namespace landmesh
