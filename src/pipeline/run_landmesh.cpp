@@ -2,13 +2,21 @@
 //
 //   source -> limiter -> read -> mesh -> simplify -> cut --+--> seam merge -> write -> done
 //                ^                                          |   (serial)   (parallel) (serial)
-//                +------------ token back (port 1) ---------+
+//                +------------ token back (port 1) ---------+      |
+//                                                                  v  (3D Tiles only)
+//            lod board 1 -> lod build 1 -> lod board 2 -> ... -> lod build top -> lod done
+//              (serial)      (parallel)                                           (serial)
 //
 // The limiter bounds the tiles in the dense stages (read .. cut). A tile
 // gives its token back as soon as its cut mesh is packed, before it waits
 // for its neighbours in the seam-merge stage, so the graph cannot deadlock
 // however many tiles a row has. Every message carries the tile's Status, so
-// a failed tile flows to the end like any other.
+// a failed tile flows to the end like any other. With 3D Tiles, every
+// written tile hands its parent a piece (lod_parent.hpp); a level's board
+// holds the pieces until a parent has all its children, and the parent is
+// built, written and handed on to its own parent at once: levels of detail
+// are made while the leaves stream, holding at most about one row of
+// pieces per level.
 #include "landmesh/pipeline/run_landmesh.hpp"
 
 #include <oneapi/tbb/enumerable_thread_specific.h>
@@ -189,12 +197,20 @@ Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann
   return Status::ok();
 }
 
-// Streams the tiles `toCompute` of one level through the flow graph. Tiles
-// in `finished` (an earlier run's) that are computed only for their seams
-// are not written again; finished tiles not in `toCompute` are counted as
-// they are. Newly written tiles go to `manifest` (when non-null).
+// The 3D Tiles parent levels 1..top (contexts) and their tiles' results.
+struct LodLevels {
+  std::vector<std::unique_ptr<RunContext>> contexts;  // [L - 1] is level L
+  std::vector<std::vector<TileResult>> results;       // [L - 1] by tile index of level L
+};
+
+// Streams the tiles `toCompute` through the flow graph. Tiles in `finished`
+// (an earlier run's) that are computed only for their seams or their
+// parent are not written again; finished tiles not in `toCompute` are
+// counted as they are. Newly written tiles go to `manifest` (when
+// non-null). With `lod`, the parent levels are built in the same graph
+// (every tile must then be in `toCompute`).
 static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toCompute, const std::map<int64_t, TileResult>& finished,
-              Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens) {
+              Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens, LodLevels* lod) {
   const RunConfig& config = ctx.config;
   const int64_t tileCount = ctx.plan.tileCount();
   int64_t written = 0;
@@ -293,9 +309,13 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
     totals.noteWaiting(board.waiting(), held);
     for (WritePtr& job : ready) std::get<0>(ports).try_put(std::move(job));
   });
-  flow::function_node<WritePtr, ResultPtr> write(g, flow::unlimited, [&](WritePtr job) {
+  const bool withLod = lod && !lod->contexts.empty();
+  using WriteNode = flow::multifunction_node<WritePtr, std::tuple<ResultPtr, LodChild>>;
+  WriteNode write(g, flow::unlimited, [&](WritePtr job, WriteNode::output_ports_type& ports) {
     ResultPtr result;
     TileResult scratch = job->tile->result;
+    LodChild child;
+    child.key = scratch.key;
     guarded(scratch, [&] {
       TileReader* reader = ctx.ortho ? readerFor(scratch) : nullptr;
       if (!scratch.status.isOk()) {
@@ -303,14 +323,21 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
         return;
       }
       auto done = finished.find(ctx.plan.indexOf(scratch.key));
-      if (done != finished.end()) {  // finished earlier: only its seams were needed
+      if (done != finished.end()) {  // finished earlier: only its seams or its parent's piece were needed
+        if (withLod) writeStage(ctx, reader, *job, &child, false);
         result = std::make_shared<TileResult>(done->second);
         return;
       }
-      result = writeStage(ctx, reader, *job);
+      result = writeStage(ctx, reader, *job, withLod ? &child : nullptr);
     });
     if (!result) result = std::make_shared<TileResult>(scratch);
-    return result;
+    if (withLod && !child.piece && child.status.isOk()) {
+      child.status = !result->status.isOk()    ? result->status
+                     : !scratch.status.isOk() ? scratch.status
+                                              : Status::runtime("tile " + scratch.key.name() + ": no mesh for its parent");
+    }
+    std::get<0>(ports).try_put(result);
+    if (withLod) std::get<1>(ports).try_put(std::move(child));
   });
   flow::function_node<ResultPtr, flow::continue_msg> done(g, flow::serial, [&](ResultPtr result) {
     if (result->status.isOk() && !result->resumed) {
@@ -334,7 +361,62 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
   flow::make_edge(flow::output_port<1>(cut), limiter.decrementer());
   flow::make_edge(flow::output_port<0>(cut), seam);
   flow::make_edge(flow::output_port<0>(seam), write);
-  flow::make_edge(write, done);
+  flow::make_edge(flow::output_port<0>(write), done);
+
+  // Parent levels: a board per level collects the children, a build node
+  // makes the parent and passes its piece to the next level's board.
+  using BoardNode = flow::multifunction_node<LodChild, std::tuple<LodJobPtr>>;
+  using BuildNode = flow::multifunction_node<LodJobPtr, std::tuple<ResultPtr, LodChild>>;
+  std::vector<std::unique_ptr<BoardNode>> boards;
+  std::vector<std::unique_ptr<BuildNode>> builds;
+  std::vector<std::map<int64_t, LodJobPtr>> waiting(withLod ? lod->contexts.size() : 0);
+  std::vector<std::unique_ptr<flow::function_node<ResultPtr, flow::continue_msg>>> lodDone;
+  for (std::size_t l = 0; withLod && l < lod->contexts.size(); ++l) {
+    const RunContext& parentCtx = *lod->contexts[l];
+    const TilePlan& childPlan = l == 0 ? ctx.plan : lod->contexts[l - 1]->plan;
+    boards.push_back(std::make_unique<BoardNode>(g, flow::serial, [&, l](LodChild child, BoardNode::output_ports_type& ports) {
+      const TileKey pk{child.key.row / 2, child.key.col / 2};
+      LodJobPtr& job = waiting[l][parentCtx.plan.indexOf(pk)];
+      if (!job) job = std::make_shared<LodJob>(), job->key = pk;
+      job->children.push_back(std::move(child));
+      std::size_t expected = 0;
+      for (int64_t r = 2 * pk.row; r < std::min(2 * pk.row + 2, childPlan.Nh); ++r)
+        for (int64_t c = 2 * pk.col; c < std::min(2 * pk.col + 2, childPlan.Nw); ++c) ++expected;
+      if (job->children.size() < expected) return;
+      LodJobPtr ready = std::move(job);
+      waiting[l].erase(parentCtx.plan.indexOf(pk));
+      std::get<0>(ports).try_put(std::move(ready));
+    }));
+    const bool top = l + 1 == lod->contexts.size();
+    builds.push_back(std::make_unique<BuildNode>(g, flow::unlimited, [&, top](LodJobPtr job, BuildNode::output_ports_type& ports) {
+      LodChild next;
+      next.key = job->key;
+      ResultPtr result;
+      try {
+        result = lodStage(parentCtx, *job, top ? nullptr : &next);
+      } catch (const std::exception& e) {
+        result = std::make_shared<TileResult>();
+        result->key = job->key;
+        result->status = Status::runtime("3D Tiles parent lod" + std::to_string(parentCtx.level) + "/" +
+                                         job->key.name() + ": " + e.what());
+        next.piece.reset();
+        next.status = result->status;
+      }
+      job.reset();  // the children's pieces are freed here
+      std::get<0>(ports).try_put(std::move(result));
+      if (!top) std::get<1>(ports).try_put(std::move(next));
+    }));
+    std::vector<TileResult>& slot = lod->results[l];
+    lodDone.push_back(std::make_unique<flow::function_node<ResultPtr, flow::continue_msg>>(
+        g, flow::serial, [&slot, &parentCtx](ResultPtr r) {
+          slot[static_cast<std::size_t>(parentCtx.plan.indexOf(r->key))] = *r;
+          return flow::continue_msg();
+        }));
+    flow::make_edge(*boards[l], *builds[l]);
+    flow::make_edge(flow::output_port<0>(*builds[l]), *lodDone[l]);
+    if (l == 0) flow::make_edge(flow::output_port<1>(write), *boards[0]);
+    else flow::make_edge(flow::output_port<1>(*builds[l - 1]), *boards[l]);
+  }
   source.activate();
   g.wait_for_all();
 }
@@ -355,8 +437,10 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(ctx.outDir, fingerprint, ctx.plan, &finished)
                                          : manifest.create(ctx.outDir, fingerprint));
   std::vector<int64_t> toCompute;
+  // (With 3D Tiles every tile: parents are made from their children, the
+  // finished ones computed again but not written again.)
   for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
-    bool needed = !finished.count(i);
+    bool needed = !finished.count(i) || config.formats.tiles3d;
     const TileKey k = ctx.plan.keyOf(i);
     const TileKey around[4] = {{k.row, k.col - 1}, {k.row, k.col + 1}, {k.row - 1, k.col}, {k.row + 1, k.col}};
     for (const TileKey& n : around) {
@@ -372,47 +456,42 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   const int64_t tileCount = ctx.plan.tileCount();
   const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
 
+  // 3D Tiles: parent levels, each a 2 x 2 coarser tiling, up to a single root.
+  LodLevels lod;
+  if (config.formats.tiles3d) {
+    for (int level = 1; (level == 1 ? ctx.plan : lod.contexts.back()->plan).tileCount() > 1; ++level) {
+      auto lc = std::make_unique<RunContext>();
+      LANDMESH_RETURN_IF_ERROR(makeLevelContext(ctx, level, lc.get()));
+      lod.results.emplace_back(static_cast<std::size_t>(lc->plan.tileCount()));
+      lod.contexts.push_back(std::move(lc));
+    }
+  }
   RunTotals totals(ctx.plan);
   Progress progress(tileCount, config.quiet);
-  runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens);
+  runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens, &lod);
   progress.finish();
 
   if (totals.done() != tileCount && totals.fatalStatus().isOk()) {
     totals.fatal(Status::runtime("internal error: " + std::to_string(totals.done()) + " of " +
                                  std::to_string(tileCount) + " tiles left the graph"));
   }
-  // 3D Tiles: parent levels, each a 2 x 2 coarser tiling, up to a single root.
-  std::vector<std::unique_ptr<RunContext>> levelContexts;
   std::vector<std::vector<TileResult>> levelResults{totals.results()};
   // Scene-wide files only describe complete runs: after a tile failed, the
   // report lists it and a --resume writes them.
   const bool complete = totals.fatalStatus().isOk() && totals.failureStatus().isOk();
   if (config.formats.tiles3d && complete) {
-    for (int level = 1; ctx.plan.Nw > 1 || ctx.plan.Nh > 1; ++level) {
-      auto lc = std::make_unique<RunContext>();
-      Status s = makeLevelContext(ctx, level, lc.get());
-      if (!s.isOk()) {
-        totals.fatal(s);
-        break;
+    for (std::size_t l = 0; l < lod.contexts.size() && totals.fatalStatus().isOk(); ++l) {
+      for (const TileResult& r : lod.results[l]) {
+        if (!r.status.isOk()) {
+          totals.fatal(r.status.withContext("3D Tiles level " + std::to_string(l + 1)));
+          break;
+        }
       }
-      RunTotals levelTotals(lc->plan);
-      Progress quietProgress(lc->plan.tileCount(), true);
-      std::vector<int64_t> all(static_cast<std::size_t>(lc->plan.tileCount()));
-      for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int64_t>(i);
-      runGraph(*lc, all, {}, nullptr, levelTotals, quietProgress, tokens);
-      Status failed = levelTotals.failureStatus();
-      if (!failed.isOk()) {
-        totals.fatal(failed.withContext("3D Tiles level " + std::to_string(level)));
-        break;
-      }
-      levelResults.push_back(levelTotals.results());
-      const bool root = lc->plan.Nw == 1 && lc->plan.Nh == 1;
-      levelContexts.push_back(std::move(lc));
-      if (root) break;
+      levelResults.push_back(lod.results[l]);
     }
     if (totals.fatalStatus().isOk()) {
       std::vector<const RunContext*> contexts{&ctx};
-      for (auto& lc : levelContexts) contexts.push_back(lc.get());
+      for (auto& lc : lod.contexts) contexts.push_back(lc.get());
       Status s = writeTileset(ctx, contexts, levelResults);
       if (s.isOk())  // a browser viewer of tileset.json
         s = writeFileAtomic(ctx.outDir / "index.html", ctx.tmpDir, formatViewerPage(ctx.outDir.filename().string()));
@@ -441,7 +520,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
       double maxError = 0;
       for (const TileResult& r : levelResults[L]) tris += r.trianglesOut, maxError = std::max(maxError, r.error.max);
       levels.push_back({{"level", L}, {"tiles", levelResults[L].size()}, {"triangles", tris}, {"max_error", maxError},
-                        {"sampling", levelContexts[L - 1]->config.tiling.sampling}});
+                        {"sampling", lod.contexts[L - 1]->config.tiling.sampling}});
     }
     outcome->report["lod_levels"] = levels;
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <tuple>
 
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
@@ -108,7 +109,7 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
   return parked;
 }
 
-Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error) {
+Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error, HeightGrid* gridOut) {
   const TileKey k = job.tile->result.key;
   HeightGrid grid;
   Status st = job.tile->unspill();
@@ -127,30 +128,36 @@ Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, Vertica
     refineToMaxError(*mesh, grid, core, ctx.config.simplifyOptions.maxError);
   }
   if (error) *error = measureVerticalError(*mesh, grid, core);
+  if (gridOut) *gridOut = std::move(grid);
   return Status::ok();
 }
 
-ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
-  auto result = std::make_shared<TileResult>(job.tile->result);
-  TileResult& r = *result;
-  if (!r.status.isOk()) return result;
-  const TileKey k = r.key;
-  TileMesh mesh;
-  {
-    StageTimer timer(r.seconds.stitch);
-    Status st = stitchStage(ctx, job, &mesh, &r.error);
-    if (!st.isOk()) {
-      fail(r, st);
-      return result;
-    }
-    r.trianglesOut = static_cast<int64_t>(mesh.triangles.size());
-    r.zmin = mesh.positions.empty() ? 0.0 : mesh.positions[0].z;
-    r.zmax = r.zmin;
-    for (const Vec3& p : mesh.positions) r.zmin = std::min(r.zmin, p.z), r.zmax = std::max(r.zmax, p.z);
+namespace {
+
+void noteHeightRange(const TileMesh& mesh, TileResult& r) {
+  r.trianglesOut = static_cast<int64_t>(mesh.triangles.size());
+  r.zmin = mesh.positions.empty() ? 0.0 : mesh.positions[0].z;
+  r.zmax = r.zmin;
+  for (const Vec3& p : mesh.positions) r.zmin = std::min(r.zmin, p.z), r.zmax = std::max(r.zmax, p.z);
+}
+
+// The texture size of a core at ctx's level: a parent level has as many
+// texels as a leaf, so 2^L times coarser.
+std::pair<int, int> levelTextureSize(const RunContext& ctx, const Rect& core) {
+  auto [w, h] = textureSize(*ctx.ortho, core);
+  if (ctx.level > 0) {
+    w = std::max(1, (w + (1 << ctx.level) - 1) >> ctx.level);
+    h = std::max(1, (h + (1 << ctx.level) - 1) >> ctx.level);
   }
-  const Rect core = ctx.coreGround(k);
+  return {w, h};
+}
+
+// Writes the tile's files in ctx's formats (and the texture when `jpeg` is
+// not empty), recording each name and checksum in r.files.
+Status writeTileFiles(const RunContext& ctx, const TileMesh& mesh, const Rect& core, const std::vector<uint8_t>& jpeg,
+                      TileResult& r) {
   TileText text;
-  text.name = k.name();
+  text.name = r.key.name();
   text.origin[0] = ctx.origin[0];
   text.origin[1] = ctx.origin[1];
   text.origin[2] = ctx.origin[2];
@@ -160,42 +167,133 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job) {
     return writeFileAtomic(ctx.tilesDir / name, ctx.tmpDir, data);
   };
   std::vector<Uv> uv;
-  std::vector<uint8_t> jpeg, rgb;
-  int tw = 0, th = 0;
-  if (ctx.ortho && reader) {
-    StageTimer timer(r.seconds.texture);
-    auto [w, h] = textureSize(*ctx.ortho, core);
-    if (ctx.level > 0) {  // a parent level: the same texture size as a leaf, so coarser
-      w = std::max(1, (w + (1 << ctx.level) - 1) >> ctx.level);
-      h = std::max(1, (h + (1 << ctx.level) - 1) >> ctx.level);
-    }
-    tw = w, th = h;
-    Status st = reader->readTexture(core, w, h, &rgb);
-    if (st.isOk()) st = encodeJpeg(rgb.data(), w, h, ctx.config.jpegQuality, &jpeg);
-    if (st.isOk()) {
-      text.textureFile = text.name + ".jpg";
-      st = put(text.textureFile, std::string_view(reinterpret_cast<const char*>(jpeg.data()), jpeg.size()));
-    }
-    if (!st.isOk()) {
-      fail(r, st);
-      return result;
-    }
+  Status st;
+  if (!jpeg.empty()) {
+    text.textureFile = text.name + ".jpg";
+    st = put(text.textureFile, std::string_view(reinterpret_cast<const char*>(jpeg.data()), jpeg.size()));
     uv = projectTextureCoordinates(mesh, core);
   }
-  StageTimer timer(r.seconds.write);
-  Status st;
-  if (ctx.config.formats.obj) {
+  if (st.isOk() && ctx.config.formats.obj) {
     st = put(text.name + ".mtl", formatMtl(text));
     if (st.isOk()) st = put(text.name + ".obj", formatObj(mesh, uv, text));
   }
   if (st.isOk() && ctx.config.formats.vrml) st = put(text.name + ".wrl", formatVrmlTile(mesh, uv, text));
-  if (st.isOk() && ctx.config.formats.glb) st = put(text.name + ".glb", formatGlb(mesh, uv, &jpeg, text, ctx.config.glb));
-  // This tile's patch of preview.png, kept for the end of the run (and a resume).
-  if (st.isOk() && ctx.level == 0) {
-    const PreviewPatch patch = paintPreviewPatch(ctx.preview, core, mesh, uv, rgb.empty() ? nullptr : rgb.data(), tw, th);
-    st = writeFileAtomic(ctx.outDir / ".landmesh" / "preview" / (text.name + ".patch"), ctx.tmpDir, encodePatch(patch));
+  if (st.isOk() && ctx.config.formats.glb)
+    st = put(text.name + ".glb", formatGlb(mesh, uv, jpeg.empty() ? nullptr : &jpeg, text, ctx.config.glb));
+  return st;
+}
+
+}  // namespace
+
+ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job, LodChild* piece, bool writeFiles) {
+  auto result = std::make_shared<TileResult>(job.tile->result);
+  TileResult& r = *result;
+  const TileKey k = r.key;
+  if (piece) piece->key = k;
+  if (!r.status.isOk()) {
+    if (piece) piece->status = r.status;
+    return result;
+  }
+  TileMesh mesh;
+  HeightGrid grid;
+  {
+    StageTimer timer(r.seconds.stitch);
+    Status st = stitchStage(ctx, job, &mesh, &r.error, piece ? &grid : nullptr);
+    if (!st.isOk()) {
+      fail(r, st);
+      if (piece) piece->status = r.status;
+      return result;
+    }
+    noteHeightRange(mesh, r);
+  }
+  const Rect core = ctx.coreGround(k);
+  std::vector<uint8_t> jpeg, rgb;
+  int tw = 0, th = 0;
+  Status st;
+  if (ctx.ortho && reader) {
+    StageTimer timer(r.seconds.texture);
+    std::tie(tw, th) = levelTextureSize(ctx, core);
+    st = reader->readTexture(core, tw, th, &rgb);
+    if (st.isOk() && writeFiles) st = encodeJpeg(rgb.data(), tw, th, ctx.config.jpegQuality, &jpeg);
+  }
+  if (writeFiles) {
+    StageTimer timer(r.seconds.write);
+    if (st.isOk()) st = writeTileFiles(ctx, mesh, core, jpeg, r);
+    // This tile's patch of preview.png, kept for the end of the run (and a resume).
+    if (st.isOk() && ctx.level == 0) {
+      const std::vector<Uv> uv = rgb.empty() ? std::vector<Uv>() : projectTextureCoordinates(mesh, core);
+      const PreviewPatch patch = paintPreviewPatch(ctx.preview, core, mesh, uv, rgb.empty() ? nullptr : rgb.data(), tw, th);
+      st = writeFileAtomic(ctx.outDir / ".landmesh" / "preview" / (k.name() + ".patch"), ctx.tmpDir, encodePatch(patch));
+    }
   }
   if (!st.isOk()) fail(r, st);
+  if (piece) {
+    piece->status = r.status;
+    if (r.status.isOk()) {
+      const PixelRect window = ctx.plan.meshWindow(k);
+      piece->piece = std::make_shared<LodPiece>(makeLodPiece(k, std::move(mesh), grid, window.x0, window.y0,
+                                                             ctx.plan.core(k), core, rgb.empty() ? nullptr : rgb.data(),
+                                                             tw, th));
+    }
+  }
+  return result;
+}
+
+ResultPtr lodStage(const RunContext& ctx, const LodJob& job, LodChild* next) {
+  auto result = std::make_shared<TileResult>();
+  TileResult& r = *result;
+  r.key = job.key;
+  if (next) next->key = job.key;
+  std::vector<const LodPiece*> children;
+  for (const LodChild& c : job.children) {
+    if (!c.status.isOk() || !c.piece) {
+      r.status = Status::runtime("3D Tiles parent lod" + std::to_string(ctx.level) + "/" + job.key.name() +
+                                 ": child " + c.key.name() + " failed");
+      if (next) next->status = r.status;
+      return result;
+    }
+    children.push_back(c.piece.get());
+  }
+  const TileKey k = job.key;
+  const Rect core = ctx.coreGround(k);
+  LodParentSpec spec;
+  spec.core = ctx.plan.core(k);
+  spec.coreGround = core;
+  spec.frame = ctx.frame;
+  spec.west = ctx.plan.hasWest(k);
+  spec.east = ctx.plan.hasEast(k);
+  spec.north = ctx.plan.hasNorth(k);
+  spec.south = ctx.plan.hasSouth(k);
+  spec.maxError = ctx.config.simplifyOptions.maxError;
+  spec.simplify = ctx.config.simplifyOptions;
+  if (ctx.ortho) std::tie(spec.textureW, spec.textureH) = levelTextureSize(ctx, core);
+  LodParent parent;
+  {
+    StageTimer timer(r.seconds.simplify);
+    parent = buildLodParent(children, spec);
+  }
+  r.trianglesIn = parent.trianglesMerged;
+  r.error = parent.error;
+  noteHeightRange(parent.mesh, r);
+  std::vector<uint8_t> jpeg;
+  Status st;
+  if (!parent.rgb.empty()) {
+    StageTimer timer(r.seconds.texture);
+    st = encodeJpeg(parent.rgb.data(), spec.textureW, spec.textureH, ctx.config.jpegQuality, &jpeg);
+  }
+  {
+    StageTimer timer(r.seconds.write);
+    if (st.isOk()) st = writeTileFiles(ctx, parent.mesh, core, jpeg, r);
+  }
+  if (!st.isOk()) r.status = st.withContext("3D Tiles parent lod" + std::to_string(ctx.level) + "/" + k.name());
+  if (next) {
+    next->status = r.status;
+    if (r.status.isOk())
+      next->piece = std::make_shared<LodPiece>(makeLodPiece(k, std::move(parent.mesh), parent.grid, spec.core.x0,
+                                                            spec.core.y0, spec.core, core,
+                                                            parent.rgb.empty() ? nullptr : parent.rgb.data(),
+                                                            spec.textureW, spec.textureH));
+  }
   return result;
 }
 

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <string>
 #include <set>
+#include <map>
 #include <filesystem>
 #include <cstring>
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "glb_mesh.hpp"
 #include "test_support.hpp"
 
 namespace landmesh {
@@ -106,6 +108,81 @@ TEST(Tileset, GlbCompressionOptionReachesEveryTile) {
       }
     EXPECT_GT(glbs, 4);
     EXPECT_EQ(json::parse(test::readText(out / "report.json"))["options"]["glb_compression"], mode);
+  }
+}
+
+
+// The parent levels, read back from their glb: seen from above no triangle
+// is flipped or flat, every vertex lies in its tile's bounding box, and the
+// parents of one level are watertight between them (every edge of a
+// parent's border inside the raster is an edge of the neighbour's border),
+// as the leaves are.
+TEST(Tileset, ParentLevelsAreWatertightHeightFieldsInsideTheirBoxes) {
+  LANDMESH_REQUIRE_SHARED(dsm, "ign-bresse-village/dsm_050cm_holes.tif");
+  LANDMESH_REQUIRE_SHARED(ortho, "ign-bresse-village/ortho_rgb_050cm_filled.tif");
+  auto out = test::tempDir("tileset_levels");
+  auto r = test::runLandmesh("run --quiet --tile-size 32 --overlap 2 --formats 3dtiles --dsm " + dsm + " --ortho " +
+                             ortho + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const json t = json::parse(test::readText(out / "tileset.json"));
+  // Boxes by content uri.
+  std::map<std::string, json> boxes;
+  std::function<void(const json&)> walk = [&](const json& n) {
+    boxes[n["content"]["uri"]] = n["boundingVolume"]["box"];
+    if (n.contains("children"))
+      for (const json& c : n["children"]) walk(c);
+  };
+  walk(t["root"]);
+  for (int level = 1; level <= 3; ++level) {
+    struct Edge {
+      std::array<double, 3> a, b;
+      int tile;
+    };
+    std::vector<Edge> border;
+    int tile = 0;
+    for (const auto& e : std::filesystem::directory_iterator(out / "tiles" / ("lod" + std::to_string(level)))) {
+      if (e.path().extension() != ".glb") continue;
+      const std::string uri = "tiles/lod" + std::to_string(level) + "/" + e.path().filename().string();
+      test::GlbMesh m;
+      ASSERT_TRUE(test::readGlbMesh(test::readText(e.path()), &m)) << uri;
+      ASSERT_TRUE(boxes.count(uri)) << uri;
+      const json& box = boxes[uri];
+      std::map<std::pair<uint32_t, uint32_t>, int> directed;
+      for (const auto& tri : m.triangles) {
+        const auto &p = m.positions[tri[0]], &q = m.positions[tri[1]], &s = m.positions[tri[2]];
+        // Counter-clockwise seen from above in (E, N) = (x, -z).
+        const double area2 = (q[0] - p[0]) * (-(s[2] - p[2])) - (-(q[2] - p[2])) * (s[0] - p[0]);
+        EXPECT_GT(area2, 0.0) << uri;
+        for (int k = 0; k < 3; ++k) directed[{tri[k], tri[(k + 1) % 3]}]++;
+      }
+      for (const auto& g : m.positions) {
+        const double v[3] = {g[0], -g[2], g[1]};  // y-up glb -> the box's frame (E, N, height)
+        for (int a = 0; a < 3; ++a)
+          EXPECT_LE(std::abs(v[a] - box[a].get<double>()), box[3 + 4 * a].get<double>() + 1e-3) << uri;
+      }
+      for (const auto& [ab, n] : directed)
+        if (!directed.count({ab.second, ab.first})) border.push_back({m.positions[ab.first], m.positions[ab.second], tile});
+      ++tile;
+    }
+    ASSERT_GT(tile, 0);
+    auto same = [](const std::array<double, 3>& p, const std::array<double, 3>& q) {
+      return std::abs(p[0] - q[0]) < 1e-3 && std::abs(p[1] - q[1]) < 1e-3 && std::abs(p[2] - q[2]) < 1e-3;
+    };
+    // Lines between parents of this level (Bresse: 200 x 126 pixels of
+    // 0.5 m, leaves of 32 pixels): x = k * 16 m * 2^L, y = 63 m - k * 16 m * 2^L.
+    const double step = 16.0 * (1 << level);
+    auto onLine = [&](double v) { return v > 1e-3 && std::abs(v / step - std::round(v / step)) * step < 1e-3; };
+    int shared = 0, crack = 0;
+    for (const Edge& e : border) {
+      bool matched = false;
+      for (const Edge& f : border) matched = matched || (f.tile != e.tile && same(e.a, f.b) && same(e.b, f.a));
+      shared += matched;
+      const bool between = (onLine(e.a[0]) && e.a[0] < 100 - 1e-3 && std::abs(e.a[0] - e.b[0]) < 1e-3) ||
+                           (onLine(63 + e.a[2]) && 63 + e.a[2] < 63 - 1e-3 && std::abs(e.a[2] - e.b[2]) < 1e-3);
+      if (between && !matched) ++crack;
+    }
+    EXPECT_EQ(crack, 0) << "level " << level;
+    if (level < 3) EXPECT_GT(shared, 0) << "level " << level;
   }
 }
 

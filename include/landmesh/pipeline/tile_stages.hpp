@@ -47,9 +47,18 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile);
 // seams in the order west, east, north, south, then restores the vertical
 // error bound (refineToMaxError) in --max-error mode. Measures the final
 // mesh's error against the core's pixels into `error` (if non-null).
-// Releases the packed bytes.
-Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error = nullptr);
-// Step 5 (stitchStage), step 6 (texture), then the writers.
-ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job);
+// Releases the packed bytes. The window's heights go to `grid` if non-null.
+Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error = nullptr,
+                   HeightGrid* grid = nullptr);
+// Step 5 (stitchStage), step 6 (texture), then the writers (none when
+// !writeFiles: a tile an earlier run wrote, computed again for its parent).
+// With `piece`, also what the tile's 3D Tiles parent needs (lod_parent.hpp).
+ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job, LodChild* piece = nullptr,
+                     bool writeFiles = true);
+// 3D Tiles parent `job.key` of level ctx.level >= 1 (ctx: makeLevelContext's):
+// builds it from its children (buildLodParent, error bound ctx's maxError),
+// writes tiles/lodL/R_C.glb (and its .jpg), and, with `next`, its own piece
+// for its parent. A failed child fails the parent, naming the child.
+ResultPtr lodStage(const RunContext& ctx, const LodJob& job, LodChild* next);
 
 }  // namespace landmesh

@@ -14,6 +14,7 @@
 #include "landmesh/core/mesh.hpp"
 #include "landmesh/core/status.hpp"
 #include "landmesh/io/atomic_file.hpp"
+#include "landmesh/lod/lod_parent.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
@@ -77,9 +78,24 @@ struct WriteJob {
   std::array<std::vector<Vec3>, 4> merged;      // the seam's final points, by Side
 };
 
+// 3D Tiles: a finished tile of level L on its way to its parent (level
+// L + 1). `piece` is null when the tile failed (`status` says why).
+struct LodChild {
+  TileKey key;  // in level L's plan
+  Status status;
+  std::shared_ptr<const LodPiece> piece;
+};
+
+// A parent whose children have all arrived.
+struct LodJob {
+  TileKey key;  // in level L + 1's plan
+  std::vector<LodChild> children;
+};
+
 using DensePtr = std::shared_ptr<DenseTile>;
 using ParkedPtr = std::shared_ptr<ParkedTile>;
 using WritePtr = std::shared_ptr<WriteJob>;
 using ResultPtr = std::shared_ptr<TileResult>;
+using LodJobPtr = std::shared_ptr<LodJob>;
 
 }  // namespace landmesh
