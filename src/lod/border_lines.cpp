@@ -83,6 +83,48 @@ class BorderSimplifier {
       if (removeBorderVertex(v)) ++stats_.removed;
       else ++stats_.unremovable;
     }
+  }
+
+  // Hole outlines: boundary points on none of `lines`, each removed when
+  // its outline stays within `tolerance` (seen from above) and `heightTolerance`
+  // (vertically) of every point it stands for, and nothing of the mesh lies in
+  // the triangle the new outline edge cuts off or adds.
+  void simplifyHoles(const std::vector<SeamLine>& lines, double tolerance, double heightTolerance) {
+    const std::size_t n = mesh_.positions.size();
+    std::vector<uint8_t> onLines(n, 0), used(n, 0);
+    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t)
+      if (alive_[t])
+        for (uint32_t w : mesh_.triangles[t].v) used[w] = 1;
+    for (uint32_t v = 0; v < n; ++v)
+      for (const SeamLine& line : lines) onLines[v] = onLines[v] || onLine(line, v);
+    // Vertices by x, for the emptiness test.
+    std::vector<uint32_t> byX;
+    for (uint32_t v = 0; v < n; ++v)
+      if (used[v]) byX.push_back(v);
+    std::sort(byX.begin(), byX.end(), [&](uint32_t a, uint32_t b) {
+      return mesh_.positions[a].x < mesh_.positions[b].x || (mesh_.positions[a].x == mesh_.positions[b].x && a < b);
+    });
+    std::vector<std::vector<uint32_t>> stands(n);  // per boundary edge v -> out(v): the removed points it replaces
+    for (int pass = 0; pass < 16; ++pass) {
+      int64_t removed = 0;
+      for (uint32_t v = 0; v < n; ++v) {
+        if (!used[v] || onLines[v] || !manifold_[v] || out_[v] == kNone || in_[v] == kNone) continue;
+        const uint32_t o = in_[v], k = out_[v];
+        if (o == k || out_[k] == o) continue;  // keep at least a triangle of outline
+        if (onLines[o] && onLines[k]) continue;  // the new edge could lie along a line the neighbour sees open
+        std::vector<uint32_t> pts = stands[o];
+        pts.push_back(v);
+        pts.insert(pts.end(), stands[v].begin(), stands[v].end());
+        if (!withinSegment(pts, o, k, tolerance, heightTolerance) || !nothingInside(byX, used, o, v, k)) continue;
+        if (!removeBorderVertex(v)) continue;
+        used[v] = 0;
+        stands[o] = std::move(pts);
+        stands[v].clear();
+        ++removed;
+        ++stats_.removedFromHoles;
+      }
+      if (removed == 0) break;
+    }
     compact();
   }
 
@@ -90,6 +132,43 @@ class BorderSimplifier {
 
  private:
   bool onLine(const SeamLine& line, uint32_t v) const { return line.contains(mesh_.positions[v]); }
+
+  // Is every point of `pts` within `tolerance` of segment a-b seen from
+  // above, and within `heightTolerance` of its height there?
+  bool withinSegment(const std::vector<uint32_t>& pts, uint32_t a, uint32_t b, double tolerance,
+                     double heightTolerance) const {
+    const Vec3 &pa = mesh_.positions[a], &pb = mesh_.positions[b];
+    const double dx = pb.x - pa.x, dy = pb.y - pa.y, len2 = dx * dx + dy * dy;
+    for (uint32_t w : pts) {
+      const Vec3& p = mesh_.positions[w];
+      const double t = len2 > 0 ? std::clamp(((p.x - pa.x) * dx + (p.y - pa.y) * dy) / len2, 0.0, 1.0) : 0.0;
+      const double ex = pa.x + t * dx - p.x, ey = pa.y + t * dy - p.y;
+      if (ex * ex + ey * ey > tolerance * tolerance) return false;
+      if (std::fabs(pa.z + t * (pb.z - pa.z) - p.z) > heightTolerance) return false;
+    }
+    return true;
+  }
+
+  // No used vertex but a, v, b in the closed triangle (a, v, b) (either
+  // orientation): then replacing a -> v -> b by a -> b overlaps nothing.
+  bool nothingInside(const std::vector<uint32_t>& byX, const std::vector<uint8_t>& used, uint32_t a, uint32_t v,
+                     uint32_t b) const {
+    const Vec3 &pa = mesh_.positions[a], &pv = mesh_.positions[v], &pb = mesh_.positions[b];
+    const double sign = orient2d(pa, pv, pb) >= 0 ? 1.0 : -1.0;
+    const double xlo = std::min({pa.x, pv.x, pb.x}), xhi = std::max({pa.x, pv.x, pb.x});
+    const double ylo = std::min({pa.y, pv.y, pb.y}), yhi = std::max({pa.y, pv.y, pb.y});
+    auto it = std::lower_bound(byX.begin(), byX.end(), xlo,
+                               [&](uint32_t w, double x) { return mesh_.positions[w].x < x; });
+    for (; it != byX.end() && mesh_.positions[*it].x <= xhi; ++it) {
+      const uint32_t w = *it;
+      if (w == a || w == v || w == b || !used[w]) continue;
+      const Vec3& p = mesh_.positions[w];
+      if (p.y < ylo || p.y > yhi) continue;
+      if (sign * orient2d(pa, pv, p) >= 0 && sign * orient2d(pv, pb, p) >= 0 && sign * orient2d(pb, pa, p) >= 0)
+        return false;
+    }
+    return true;
+  }
 
   // Triangulates v's star again without v. The star of a border point is a
   // fan v -> a = out(v), l1, ..., b = in(v); without v it is the simple
@@ -158,6 +237,7 @@ class BorderSimplifier {
     return true;
   }
 
+public:
   void compact() {
     std::vector<uint32_t> index(mesh_.positions.size(), kNone);
     std::vector<Tri> tris;
@@ -179,6 +259,7 @@ class BorderSimplifier {
     mesh_ = std::move(out);
   }
 
+private:
   TileMesh& mesh_;
   std::vector<uint32_t> out_, in_;  // boundary successor / predecessor, kNone if not on the boundary
   std::vector<uint8_t> manifold_;   // at most one boundary edge out and in
@@ -217,9 +298,12 @@ std::vector<std::size_t> profileKeep(const std::vector<double>& along, const std
   return out;
 }
 
-BorderLineStats simplifyBorderLines(TileMesh& mesh, const std::vector<SeamLine>& lines, double tolerance) {
+BorderLineStats simplifyBorderLines(TileMesh& mesh, const std::vector<SeamLine>& lines, double tolerance,
+                                    double holeTolerance) {
   BorderSimplifier s(mesh);
   s.run(lines, tolerance);
+  if (holeTolerance > 0) s.simplifyHoles(lines, holeTolerance, tolerance);
+  else s.compact();
   return s.stats();
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "landmesh/simplify/triangle_raster.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
 
 namespace landmesh {
@@ -24,31 +25,30 @@ struct PositionHash {
   }
 };
 
-// Parent heights: the children's block sums added up, divided by the counts.
+// Parent heights: every child's samples in place.
 HeightGrid parentGrid(const std::vector<const LodPiece*>& children, const LodParentSpec& spec) {
   HeightGrid g;
   g.width = static_cast<int>(spec.core.width());
   g.height = static_cast<int>(spec.core.height());
-  g.xs.resize(static_cast<std::size_t>(g.width));
-  g.ys.resize(static_cast<std::size_t>(g.height));
-  for (int i = 0; i < g.width; ++i) g.xs[static_cast<std::size_t>(i)] = spec.frame.columnX(spec.core.x0 + i);
-  for (int j = 0; j < g.height; ++j) g.ys[static_cast<std::size_t>(j)] = spec.frame.rowY(spec.core.y0 + j);
-  std::vector<double> sum(static_cast<std::size_t>(g.width) * g.height, 0.0);
-  std::vector<int> count(sum.size(), 0);
+  g.xs.assign(static_cast<std::size_t>(g.width), 0.0);
+  g.ys.assign(static_cast<std::size_t>(g.height), 0.0);
+  g.z.assign(static_cast<std::size_t>(g.width) * g.height, std::numeric_limits<float>::quiet_NaN());
   for (const LodPiece* c : children) {
-    for (int j = 0; j < c->ph; ++j)
+    for (int i = 0; i < c->pw; ++i) {
+      const int64_t gi = c->px0 + i - spec.core.x0;
+      if (gi >= 0 && gi < g.width) g.xs[static_cast<std::size_t>(gi)] = c->xs[static_cast<std::size_t>(i)];
+    }
+    for (int j = 0; j < c->ph; ++j) {
+      const int64_t gj = c->py0 + j - spec.core.y0;
+      if (gj < 0 || gj >= g.height) continue;
+      g.ys[static_cast<std::size_t>(gj)] = c->ys[static_cast<std::size_t>(j)];
       for (int i = 0; i < c->pw; ++i) {
-        const int64_t gi = c->px0 + i - spec.core.x0, gj = c->py0 + j - spec.core.y0;
-        if (gi < 0 || gj < 0 || gi >= g.width || gj >= g.height) continue;
-        const std::size_t from = static_cast<std::size_t>(j) * c->pw + i;
-        const std::size_t to = g.index(static_cast<int>(gi), static_cast<int>(gj));
-        sum[to] += c->sum[from];
-        count[to] += c->count[from];
+        const int64_t gi = c->px0 + i - spec.core.x0;
+        if (gi >= 0 && gi < g.width)
+          g.z[g.index(static_cast<int>(gi), static_cast<int>(gj))] = c->z[static_cast<std::size_t>(j) * c->pw + i];
       }
+    }
   }
-  g.z.resize(sum.size());
-  for (std::size_t k = 0; k < sum.size(); ++k)
-    g.z[k] = count[k] > 0 ? static_cast<float>(sum[k] / count[k]) : std::numeric_limits<float>::quiet_NaN();
   return g;
 }
 
@@ -80,7 +80,7 @@ std::vector<uint8_t> parentTexture(const std::vector<const LodPiece*>& children,
 
 std::size_t LodPiece::bytes() const {
   return mesh.positions.size() * sizeof(Vec3) + mesh.colors.size() * sizeof(Rgb) + mesh.triangles.size() * sizeof(Tri) +
-         sum.size() * sizeof(float) + count.size() + rgb.size();
+         z.size() * sizeof(float) + (xs.size() + ys.size()) * sizeof(double) + rgb.size();
 }
 
 std::vector<uint8_t> halveImage(const uint8_t* rgb, int w, int h, int* outW, int* outH) {
@@ -111,22 +111,25 @@ LodPiece makeLodPiece(TileKey key, TileMesh mesh, const HeightGrid& grid, int64_
   p.mesh = std::move(mesh);
   p.mesh.colors.clear();
   p.core = coreGround;
-  p.px0 = core.x0 >> 1;
-  p.py0 = core.y0 >> 1;
+  // Parent pixel i samples pixel 2i: those with 2i in [x0, x1).
+  p.px0 = (core.x0 + 1) >> 1;
+  p.py0 = (core.y0 + 1) >> 1;
   p.pw = static_cast<int>(((core.x1 + 1) >> 1) - p.px0);
   p.ph = static_cast<int>(((core.y1 + 1) >> 1) - p.py0);
-  p.sum.assign(static_cast<std::size_t>(p.pw) * p.ph, 0.0f);
-  p.count.assign(p.sum.size(), 0);
-  for (int64_t y = core.y0; y < core.y1; ++y)
-    for (int64_t x = core.x0; x < core.x1; ++x) {
-      const int gi = static_cast<int>(x - gridX0), gj = static_cast<int>(y - gridY0);
-      if (gi < 0 || gj < 0 || gi >= grid.width || gj >= grid.height) continue;
-      const float z = grid.at(gi, gj);
-      if (std::isnan(z)) continue;
-      const std::size_t k = static_cast<std::size_t>((y >> 1) - p.py0) * p.pw + static_cast<std::size_t>((x >> 1) - p.px0);
-      p.sum[k] += z;
-      ++p.count[k];
+  p.z.assign(static_cast<std::size_t>(p.pw) * p.ph, std::numeric_limits<float>::quiet_NaN());
+  p.xs.resize(static_cast<std::size_t>(p.pw));
+  p.ys.resize(static_cast<std::size_t>(p.ph));
+  auto inGrid = [&](int64_t x, int64_t y) { return x >= 0 && y >= 0 && x < grid.width && y < grid.height; };
+  for (int j = 0; j < p.ph; ++j) {
+    const int64_t gj = 2 * (p.py0 + j) - gridY0;
+    for (int i = 0; i < p.pw; ++i) {
+      const int64_t gi = 2 * (p.px0 + i) - gridX0;
+      if (!inGrid(gi, gj)) continue;
+      p.xs[static_cast<std::size_t>(i)] = grid.xs[static_cast<std::size_t>(gi)];
+      p.ys[static_cast<std::size_t>(j)] = grid.ys[static_cast<std::size_t>(gj)];
+      p.z[static_cast<std::size_t>(j) * p.pw + i] = grid.at(static_cast<int>(gi), static_cast<int>(gj));
     }
+  }
   if (rgb && tw > 0 && th > 0) p.rgb = halveImage(rgb, tw, th, &p.tw, &p.th);
   return p;
 }
@@ -183,9 +186,11 @@ LodParent buildLodParent(std::vector<const LodPiece*> children, const LodParentS
   out.grid = parentGrid(children, spec);
   TileMesh mesh = weldMeshes(meshes);
   // The border goes first, with half the bound (the triangles that lean on
-  // it get the rest), then the interior with the border locked.
+  // it get the rest), hole outlines within one of the level's pixels; then
+  // the interior with the border locked.
   const std::vector<SeamLine> lines = lodBorderLines(mesh, spec.coreGround, spec.west, spec.east, spec.north, spec.south);
-  out.border = simplifyBorderLines(mesh, lines, 0.5 * spec.maxError);
+  const GridFrame frame = GridFrame::of(out.grid);
+  out.border = simplifyBorderLines(mesh, lines, 0.5 * spec.maxError, std::max(frame.dx, frame.dy));
   SimplifyOptions so = spec.simplify;
   so.maxError = spec.maxError;
   so.ratio = 0;

@@ -259,7 +259,6 @@ ResultPtr lodStage(const RunContext& ctx, const LodJob& job, LodChild* next) {
   LodParentSpec spec;
   spec.core = ctx.plan.core(k);
   spec.coreGround = core;
-  spec.frame = ctx.frame;
   spec.west = ctx.plan.hasWest(k);
   spec.east = ctx.plan.hasEast(k);
   spec.north = ctx.plan.hasNorth(k);

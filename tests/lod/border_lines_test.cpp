@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <random>
 #include <tuple>
@@ -106,6 +107,61 @@ TEST(BorderLines, NeighboursSharingALineKeepTheSamePoints) {
       const double zl = lo->second + (t - lo->first) / (hi->first - lo->first) * (hi->second - lo->second);
       EXPECT_LE(std::fabs(zl - z), 0.5 + 1e-9) << "seed " << seed << " at " << t;
     }
+  }
+}
+
+
+// The most triangles covering one point (points off every edge): 1 for a
+// height field without overlap.
+int maxCover(const TileMesh& m, double x0, double y0, double x1, double y1) {
+  int worst = 0;
+  for (double y = y0 + 0.0137; y < y1; y += 0.31)
+    for (double x = x0 + 0.0291; x < x1; x += 0.29) {
+      const Vec3 p{x, y, 0};
+      int n = 0;
+      for (const Tri& t : m.triangles) {
+        const Vec3 &a = m.positions[t.v[0]], &b = m.positions[t.v[1]], &c = m.positions[t.v[2]];
+        n += orient2d(a, b, p) > 0 && orient2d(b, c, p) > 0 && orient2d(c, a, p) > 0;
+      }
+      worst = std::max(worst, n);
+    }
+  return worst;
+}
+
+int boundaryVertices(const TileMesh& m) {
+  std::map<std::pair<uint32_t, uint32_t>, int> directed;
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) directed[{t.v[k], t.v[(k + 1) % 3]}]++;
+  int n = 0;
+  for (const auto& [e, c] : directed) n += !directed.count({e.second, e.first});
+  return n;
+}
+
+TEST(BorderLines, HoleOutlinesShrinkWithoutOverlapOrFlips) {
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    // A ring-shaped hole around an island narrower than the tolerance (a
+    // chord of the outer outline would cross the island), pixel staircases
+    // of small random holes, and a narrow strip between two holes.
+    HeightGrid g = test::scene(seed, 48, 40, true);
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) {
+        const double r = std::hypot(i - 20.0, j - 18.0);
+        if ((r > 4.5 && r < 6.5) || (i >= 31 && i <= 32 && j >= 5 && j <= 30) || (i >= 36 && i <= 37 && j >= 5 && j <= 30))
+          g.z[g.index(i, j)] = NAN;
+      }
+    TileMesh m = buildGridMesh(g);
+    const int before = boundaryVertices(m);
+    const double area = test::projectedArea(m);
+    const BorderLineStats s = simplifyBorderLines(m, sidesOf(g), 0.5, 0.8);
+    expectValidTriangles(m);
+    EXPECT_GT(s.removedFromHoles, 0) << "seed " << seed;
+    EXPECT_LT(boundaryVertices(m), before) << "seed " << seed;
+    EXPECT_EQ(maxCover(m, 0, 0, 48 * 0.2, 40 * 0.2), 1) << "seed " << seed;
+    // Holes move by at most the tolerance: the area changes by at most the
+    // outline's length times it (loosely: the holes' perimeters < 400 m).
+    EXPECT_NEAR(test::projectedArea(m), area, 0.8 * 40.0) << "seed " << seed;
+    // The window's border is untouched.
+    for (const SeamLine& line : sidesOf(g)) EXPECT_GE(pointsOn(m, line).size(), 2u);
   }
 }
 

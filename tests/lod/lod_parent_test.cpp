@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../simplify/simplify_test_support.hpp"
+#include "landmesh/core/raster_frame.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 
 namespace landmesh {
@@ -44,6 +45,8 @@ struct Raster {
     centres.height = static_cast<int>(c.height());
     for (int64_t j = c.y0; j < c.y1; ++j)
       for (int64_t i = c.x0; i < c.x1; ++i) centres.z.push_back(static_cast<float>(f(i + 0.5, H - j - 0.5)));
+    for (int64_t i = c.x0; i < c.x1; ++i) centres.xs.push_back(i + 0.5);
+    for (int64_t j = c.y0; j < c.y1; ++j) centres.ys.push_back(H - j - 0.5);
     std::vector<uint8_t> rgb(static_cast<std::size_t>(c.width() * c.height() * 3), static_cast<uint8_t>(k.col * 50));
     return makeLodPiece(k, buildGridMesh(lattice), centres, c.x0, c.y0, c, ground(0, k), rgb.data(),
                         static_cast<int>(c.width()), static_cast<int>(c.height()));
@@ -52,7 +55,6 @@ struct Raster {
     LodParentSpec s;
     s.core = core(level, k);
     s.coreGround = ground(level, k);
-    s.frame = frame(level);
     s.west = k.col > 0;
     s.east = (k.col + 1) * cs * (int64_t{1} << level) < W;
     s.north = k.row > 0;
@@ -72,21 +74,24 @@ std::vector<std::pair<double, double>> pointsOn(const TileMesh& m, const SeamLin
   return out;
 }
 
-TEST(LodPiece, SumsTwoByTwoBlocksOfValidHeights) {
-  HeightGrid g = test::makeGrid(5, 3, 1.0, [](int i, int j) { return i == 1 && j == 0 ? NAN : float(i + 10 * j); });
+TEST(LodPiece, SamplesEverySecondPixelOfTheCore) {
+  HeightGrid g = test::makeGrid(5, 3, 1.0, [](int i, int j) { return i == 1 && j == 1 ? NAN : float(i + 10 * j); });
   // The grid's column 0 is sampled column 3, row 0 is row 2; the core is columns 3..7, rows 2..4.
   const LodPiece p = makeLodPiece({0, 0}, TileMesh{}, g, 3, 2, {3, 2, 8, 5}, {}, nullptr, 0, 0);
-  EXPECT_EQ(p.px0, 1);
+  // Parent column i samples column 2i: columns 4 and 6 (grid 1, 3); rows 2 and 4 (grid 0, 2).
+  EXPECT_EQ(p.px0, 2);
   EXPECT_EQ(p.py0, 1);
-  ASSERT_EQ(p.pw, 3);
+  ASSERT_EQ(p.pw, 2);
   ASSERT_EQ(p.ph, 2);
-  // Blocks: columns {3}, {4, 5}, {6, 7}; rows {2, 3}, {4}.
-  EXPECT_EQ(p.count[0], 2);
-  EXPECT_EQ(p.sum[0], 0.0f + 10);
-  EXPECT_EQ(p.count[1], 3);  // grid (1, 0) is nodata
-  EXPECT_EQ(p.sum[1], 2.0f + 11 + 12);
-  EXPECT_EQ(p.count[4], 2);
-  EXPECT_EQ(p.sum[4], 21.0f + 22);
+  EXPECT_EQ(p.z[0], 1.0f);
+  EXPECT_EQ(p.z[1], 3.0f);
+  EXPECT_EQ(p.z[2], 21.0f);
+  EXPECT_EQ(p.z[3], 23.0f);
+  EXPECT_EQ(p.xs, (std::vector<double>{g.xs[1], g.xs[3]}));
+  EXPECT_EQ(p.ys, (std::vector<double>{g.ys[0], g.ys[2]}));
+  const LodPiece q = makeLodPiece({0, 0}, TileMesh{}, g, 3, 2, {3, 3, 8, 5}, {}, nullptr, 0, 0);
+  ASSERT_EQ(q.ph, 1);  // row 4 only
+  EXPECT_TRUE(std::isnan(makeLodPiece({0, 0}, TileMesh{}, g, 3, 3, {3, 3, 8, 5}, {}, nullptr, 0, 0).z[0]));
   EXPECT_TRUE(p.rgb.empty());
 }
 

@@ -31,6 +31,7 @@ struct BorderLineStats {
   int64_t chains = 0;       // chains of boundary points along the lines
   int64_t removed = 0;      // border points removed
   int64_t unremovable = 0;  // points the profile dropped but whose star could not be triangulated again (kept)
+  int64_t removedFromHoles = 0;  // hole-outline points removed
 };
 
 // The indices (into `points`, in the given order) that the Douglas-Peucker
@@ -47,6 +48,16 @@ std::vector<std::size_t> profileKeep(const std::vector<double>& along, const std
 // line's end interrupts the border) always stay. Triangles stay
 // counter-clockwise with positive area seen from above; unused vertices are
 // dropped (the others keep their order).
-BorderLineStats simplifyBorderLines(TileMesh& mesh, const std::vector<SeamLine>& lines, double tolerance);
+//
+// With holeTolerance > 0 (metres), the outlines of nodata holes (boundary
+// points on none of the lines) are simplified too: a point goes when the
+// outline edge that replaces it stays within holeTolerance seen from above
+// and `tolerance` vertically of every point it stands for, and the
+// triangle it cuts off or adds holds no other vertex (so nothing overlaps:
+// holes may grow or shrink by up to holeTolerance, never fold). These points
+// are no neighbour's business: a hole outline meets a line only at a chain
+// end, which stays.
+BorderLineStats simplifyBorderLines(TileMesh& mesh, const std::vector<SeamLine>& lines, double tolerance,
+                                    double holeTolerance = 0);
 
 }  // namespace landmesh

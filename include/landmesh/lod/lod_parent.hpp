@@ -2,9 +2,10 @@
 //
 // Level 0 is the run's tiles; the tile (r, c) of level L + 1 has the
 // children (2r + dr, 2c + dc) of level L (those inside the raster). Its
-// core is the union of theirs, its sampled pixels are 2 x 2 blocks of
-// theirs (block means of the valid heights, so a level is the DSM sampled
-// 2^L times coarser), its texture is theirs at half resolution.
+// core is the union of theirs, its sampled pixel i is their pixel 2i (so
+// level L's heights are the DSM pixels 2^L i, 2^L j: real heights at their
+// real places, which the children's meshes already fit), its texture is
+// theirs at half resolution.
 //
 // Each finished tile hands its parent a LodPiece (its final mesh, its
 // heights and texture already reduced to the parent's resolution); the
@@ -24,7 +25,6 @@
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
-#include "landmesh/core/raster_frame.hpp"
 #include "landmesh/lod/border_lines.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
@@ -37,13 +37,13 @@ struct LodPiece {
   TileKey key;       // in level L's plan
   TileMesh mesh;     // the tile's final (stitched) mesh
   Rect core;         // the tile's core (metres)
-  // Heights on the parent's sampled pixels [px0, px0 + pw) x [py0, py0 + ph)
-  // (level L + 1 indices): sum and count of this tile's valid core heights
-  // in each 2 x 2 block (a block may straddle two children: the parent adds).
+  // The parent's sampled pixels [px0, px0 + pw) x [py0, py0 + ph) (level
+  // L + 1 indices) whose pixel (2i, 2j) of level L lies in this tile's
+  // core: their heights (NaN = nodata, row-major) and pixel centres.
   int64_t px0 = 0, py0 = 0;
   int pw = 0, ph = 0;
-  std::vector<float> sum;
-  std::vector<uint8_t> count;
+  std::vector<float> z;
+  std::vector<double> xs, ys;
   // The tile's texture at half resolution (row 0 north), covering `core`;
   // empty when untextured.
   std::vector<uint8_t> rgb;
@@ -66,7 +66,6 @@ std::vector<uint8_t> halveImage(const uint8_t* rgb, int w, int h, int* outW, int
 struct LodParentSpec {
   PixelRect core;              // the parent's core, sampled pixels of its level
   Rect coreGround;             // the same in metres
-  RasterFrame frame;           // its level's frame (pixel centres)
   bool west = false, east = false, north = false, south = false;  // a parent of the same level lies beyond
   double maxError = 1.0;       // vertical bound of the level (metres)
   int textureW = 0, textureH = 0;  // 0: untextured
