@@ -516,11 +516,17 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   if (config.formats.tiles3d) {
     nlohmann::json levels = nlohmann::json::array();
     for (std::size_t L = 1; L < levelResults.size(); ++L) {
-      int64_t tris = 0;
-      double maxError = 0;
-      for (const TileResult& r : levelResults[L]) tris += r.trianglesOut, maxError = std::max(maxError, r.error.max);
-      levels.push_back({{"level", L}, {"tiles", levelResults[L].size()}, {"triangles", tris}, {"max_error", maxError},
-                        {"sampling", lod.contexts[L - 1]->config.tiling.sampling}});
+      int64_t tris = 0, merged = 0;
+      double maxError = 0, simplifySeconds = 0, allSeconds = 0;
+      for (const TileResult& r : levelResults[L]) {
+        tris += r.trianglesOut, merged += r.trianglesIn, maxError = std::max(maxError, r.error.max);
+        simplifySeconds += r.seconds.simplify;
+        allSeconds += r.seconds.simplify + r.seconds.texture + r.seconds.write;
+      }
+      levels.push_back({{"level", L}, {"tiles", levelResults[L].size()}, {"triangles", tris},
+                        {"children_triangles", merged}, {"max_error", maxError},
+                        {"sampling", lod.contexts[L - 1]->config.tiling.sampling},
+                        {"thread_seconds", {{"build", simplifySeconds}, {"all", allSeconds}}}});
     }
     outcome->report["lod_levels"] = levels;
   }

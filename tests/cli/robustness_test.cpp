@@ -224,5 +224,40 @@ TEST(Robustness, TruncatedInputBlockFailsExactlyTheTilesThatReadIt) {
   EXPECT_TRUE(fs::exists(out / "tiles" / "0_0.obj"));
 }
 
+
+// 3D Tiles: the parents are made from the leaves inside the graph, so a
+// resumed run (whose finished leaves are computed again, not written again)
+// and any thread count give the same bytes, tileset and parents included.
+TEST(Robustness, TilesetResumesAndIsIdenticalForAnyThreadCount) {
+  const std::string lod = " --formats obj,3dtiles";
+  // The outputs but index.html (its title is the folder's name).
+  auto same = [](std::map<std::string, std::string> a, std::map<std::string, std::string> b, const std::string& what) {
+    a.erase("index.html");
+    b.erase("index.html");
+    ASSERT_EQ(a.size(), b.size()) << what;
+    for (const auto& [name, bytes] : a) EXPECT_TRUE(b[name] == bytes) << name << " differs: " << what;
+  };
+  fs::path refDir = test::tempDir("robust_lod_reference");
+  ASSERT_EQ(test::runLandmesh(runArgs(refDir) + lod + " --threads 2").exitCode, 0);
+  const auto ref = outputs(refDir);
+  ASSERT_TRUE(ref.count("tileset.json"));
+  ASSERT_TRUE(ref.count("tiles/lod1/0_0.glb"));
+  fs::path one = test::tempDir("robust_lod_one");
+  ASSERT_EQ(test::runLandmesh(runArgs(one) + lod + " --threads 1").exitCode, 0);
+  same(outputs(one), ref, "1 thread");
+  // A 24 KB file size limit fails the larger leaves: no tileset, exit 1;
+  // --resume completes it.
+  fs::path out = test::tempDir("robust_lod_ulimit");
+  const std::string cmd = "bash -c 'ulimit -f 24; " + std::string(LANDMESH_BINARY) + " " + runArgs(out) + lod +
+                          "' 2>/dev/null";
+  const int raw = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 1);
+  EXPECT_FALSE(fs::exists(out / "tileset.json"));
+  auto resumed = test::runLandmesh(runArgs(out) + lod + " --resume");
+  ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+  same(outputs(out), ref, "resumed");
+}
+
 }  // namespace
 }  // namespace landmesh
