@@ -12,7 +12,8 @@ file(GLOB LANDMESH_FUZZ_KERNEL_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/grid/*.cpp
   ${PROJECT_SOURCE_DIR}/src/simplify/*.cpp
   ${PROJECT_SOURCE_DIR}/src/cut/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/stitch/*.cpp)
+  ${PROJECT_SOURCE_DIR}/src/stitch/*.cpp
+  ${PROJECT_SOURCE_DIR}/src/lod/*.cpp)
 list(APPEND LANDMESH_FUZZ_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/tiling/tile_plan.cpp)
 
 add_library(landmesh_fuzz_kernels STATIC ${LANDMESH_FUZZ_KERNEL_SOURCES})

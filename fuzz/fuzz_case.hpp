@@ -41,6 +41,7 @@
 #include "landmesh/core/raster_frame.hpp"
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
+#include "landmesh/lod/lod_parent.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
@@ -265,8 +266,12 @@ class Runner {
       if (std::string f = finishTile(i, jobsByOrder[0][static_cast<size_t>(i)], &finals[static_cast<size_t>(i)]);
           !f.empty())
         return f;
-    if (std::string f = checkWatertight(finals); !f.empty()) return f;
-    return checkCoverage(finals);
+    std::vector<double> xs, ys;
+    for (int64_t col = 1; col < plan_.Nw; ++col) xs.push_back(frame_.edgeX(col * plan_.Cs));
+    for (int64_t r = 1; r < plan_.Nh; ++r) ys.push_back(frame_.edgeY(r * plan_.Cs));
+    if (std::string f = checkWatertight(finals, xs, ys, "welded tiles"); !f.empty()) return f;
+    if (std::string f = checkCoverage(finals, 2, "welded tiles"); !f.empty()) return f;
+    return checkParents(finals);
   }
 
  private:
@@ -504,7 +509,63 @@ class Runner {
     return false;
   }
 
-  std::string checkWatertight(const std::vector<TileMesh>& finals) const {
+  // The 3D Tiles parents of the final tiles (level 1, as the pipeline makes
+  // them): counter-clockwise, finite, within twice the bound of their level's
+  // heights, watertight between them along their own seam lines, and
+  // covering every cell at most once (exactly once away from nodata: hole
+  // outlines may move by a level pixel).
+  std::string checkParents(const std::vector<TileMesh>& finals) const {
+    TilingParams t1 = c_.tiling;
+    t1.sampling = c_.tiling.sampling * 2;
+    t1.tileSize = plan_.Cs * t1.sampling;
+    TilePlan p1;
+    if (!makeTilePlan(c_.W, c_.H, t1, &p1).isOk()) return "makeTilePlan rejected the parent level";
+    const RasterFrame f1{c_.W, c_.H, t1.sampling, c_.pixel, c_.pixel};
+    std::vector<LodPiece> pieces;
+    for (int64_t i = 0; i < plan_.tileCount(); ++i) {
+      const TileKey k = plan_.keyOf(i);
+      const PixelRect w = plan_.meshWindow(k);
+      pieces.push_back(makeLodPiece(k, finals[static_cast<size_t>(i)], tiles_[static_cast<size_t>(i)].grid, w.x0, w.y0,
+                                    plan_.core(k), tiles_[static_cast<size_t>(i)].core, nullptr, 0, 0));
+    }
+    const double bound = 2 * c_.simplify.maxError;
+    std::vector<TileMesh> parents;
+    for (int64_t pi = 0; pi < p1.tileCount(); ++pi) {
+      const TileKey pk = p1.keyOf(pi);
+      std::vector<const LodPiece*> children;
+      for (const LodPiece& c : pieces)
+        if (c.key.row / 2 == pk.row && c.key.col / 2 == pk.col) children.push_back(&c);
+      LodParentSpec spec;
+      spec.core = p1.core(pk);
+      spec.coreGround = {f1.edgeX(spec.core.x0), f1.edgeY(spec.core.y1), f1.edgeX(spec.core.x1), f1.edgeY(spec.core.y0)};
+      spec.west = p1.hasWest(pk), spec.east = p1.hasEast(pk), spec.north = p1.hasNorth(pk), spec.south = p1.hasSouth(pk);
+      spec.maxError = bound;
+      spec.simplify = c_.simplify;
+      const LodParent parent = buildLodParent(children, spec);
+      const std::string pn = "parent " + pk.name();
+      for (const Tri& tri : parent.mesh.triangles) {
+        const Vec3 &a = parent.mesh.positions[tri.v[0]], &b = parent.mesh.positions[tri.v[1]],
+                   &c = parent.mesh.positions[tri.v[2]];
+        if (!(orient2d(a, b, c) > 0)) return pn + ": a triangle is clockwise or degenerate: " + fmt(a) + " " + fmt(b) + " " + fmt(c);
+      }
+      if (parent.unfixable == 0) {
+        double maxAbs = 0;
+        for (float z : parent.grid.z)
+          if (!std::isnan(z)) maxAbs = std::max(maxAbs, std::fabs(static_cast<double>(z)));
+        if (parent.error.max > bound + 64 * std::numeric_limits<double>::epsilon() * maxAbs)
+          return pn + ": vertical error " + std::to_string(parent.error.max) + " > " + std::to_string(bound);
+      }
+      parents.push_back(parent.mesh);
+    }
+    std::vector<double> xs, ys;
+    for (int64_t col = 1; col < p1.Nw; ++col) xs.push_back(f1.edgeX(col * p1.Cs));
+    for (int64_t r = 1; r < p1.Nh; ++r) ys.push_back(f1.edgeY(r * p1.Cs));
+    if (std::string f = checkWatertight(parents, xs, ys, "parents"); !f.empty()) return f;
+    return checkCoverage(parents, 4 * c_.tiling.sampling + 2, "parents");
+  }
+
+  std::string checkWatertight(const std::vector<TileMesh>& finals, const std::vector<double>& xs,
+                              const std::vector<double>& ys, const std::string& what) const {
     using Key = std::tuple<double, double, double>;
     std::map<std::pair<Key, Key>, std::pair<int, int>> edges;  // (lower, upper) -> uses (lower->upper, upper->lower)
     for (const TileMesh& m : finals)
@@ -515,18 +576,15 @@ class Runner {
           if (ka < kb) ++edges[{ka, kb}].first;
           else ++edges[{kb, ka}].second;
         }
-    std::vector<double> xs, ys;
-    for (int64_t col = 1; col < plan_.Nw; ++col) xs.push_back(frame_.edgeX(col * plan_.Cs));
-    for (int64_t r = 1; r < plan_.Nh; ++r) ys.push_back(frame_.edgeY(r * plan_.Cs));
     for (const auto& [edge, uses] : edges) {
       const Vec3 a{std::get<0>(edge.first), std::get<1>(edge.first), std::get<2>(edge.first)};
       const Vec3 b{std::get<0>(edge.second), std::get<1>(edge.second), std::get<2>(edge.second)};
       if (uses.first > 1 || uses.second > 1)
-        return "welded tiles: edge " + fmt(a) + "-" + fmt(b) + " used twice in the same direction (overlap)";
+        return what + ": edge " + fmt(a) + "-" + fmt(b) + " used twice in the same direction (overlap)";
       const bool onSeam = (a.x == b.x && std::count(xs.begin(), xs.end(), a.x)) ||
                           (a.y == b.y && std::count(ys.begin(), ys.end(), a.y));
       if (!onSeam || (uses.first == 1 && uses.second == 1) || nearInvalid(a, b)) continue;
-      return "welded tiles: seam edge " + fmt(a) + "-" + fmt(b) + " has one side only (crack or T-junction)";
+      return what + ": seam edge " + fmt(a) + "-" + fmt(b) + " has one side only (crack or T-junction)";
     }
     return {};
   }
@@ -534,7 +592,7 @@ class Runner {
   // Every sampled cell is probed at two points: covered at most once by the
   // union of the tiles, and exactly once when no invalid pixel is within 2
   // pixels of it.
-  std::string checkCoverage(const std::vector<TileMesh>& finals) const {
+  std::string checkCoverage(const std::vector<TileMesh>& finals, int64_t nearPixels, const std::string& what) const {
     const int64_t cw = plan_.Ws - 1, ch = plan_.Hs - 1;
     if (cw < 1 || ch < 1) return {};
     static const double kOff[2][2] = {{0.2 + 1e-3 * 1.4142135623730951, 0.3 + 1e-3 * 1.7320508075688772},
@@ -565,13 +623,13 @@ class Runner {
     for (int64_t r = 0; r < ch; ++r)
       for (int64_t col = 0; col < cw; ++col) {
         bool near = false;
-        for (int64_t rr = std::max<int64_t>(0, r - 2); rr <= std::min(plan_.Hs - 1, r + 3) && !near; ++rr)
-          for (int64_t cc = std::max<int64_t>(0, col - 2); cc <= std::min(plan_.Ws - 1, col + 3) && !near; ++cc)
+        for (int64_t rr = std::max<int64_t>(0, r - nearPixels); rr <= std::min(plan_.Hs - 1, r + nearPixels + 1) && !near; ++rr)
+          for (int64_t cc = std::max<int64_t>(0, col - nearPixels); cc <= std::min(plan_.Ws - 1, col + nearPixels + 1) && !near; ++cc)
             near = invalidAt(cc, rr);
         for (int k = 0; k < 2; ++k) {
           const int n = count[static_cast<size_t>((r * cw + col) * 2 + k)];
           if (n > 1 || (!near && n != 1))
-            return "welded tiles: sampled cell (col " + std::to_string(col) + ", row " + std::to_string(r) +
+            return what + ": sampled cell (col " + std::to_string(col) + ", row " + std::to_string(r) +
                    ") probe " + std::to_string(k) + " covered " + std::to_string(n) + " times";
         }
       }

@@ -7,7 +7,8 @@
 //   -> extractSeamSide -> seam merge as the pipeline's SeamBoard does it
 //   (tiles arrive in a fuzzed order, each seam merged with mergeSeam once
 //   both tiles are there) -> applySeam west, east, north, south
-//   -> refineToMaxError (maxError mode)
+//   -> refineToMaxError (maxError mode) -> the 3D Tiles parents of level 1
+//   (lod_parent.hpp)
 // and aborts (after one line on stderr) when an invariant breaks:
 //   - no crash, no sanitizer report (built with ASan + UBSan);
 //   - every triangle has valid indices, is counter-clockwise and

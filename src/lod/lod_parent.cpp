@@ -197,7 +197,9 @@ LodParent buildLodParent(std::vector<const LodPiece*> children, const LodParentS
   so.predecimate = false;
   so.bordersSlide = false;
   mesh = simplifyTile(out.grid, std::move(mesh), so);
-  out.refined = refineToMaxError(mesh, out.grid, spec.coreGround, spec.maxError).inserted;
+  const RefineStats refined = refineToMaxError(mesh, out.grid, spec.coreGround, spec.maxError);
+  out.refined = refined.inserted;
+  out.unfixable = refined.unfixable;
   out.error = measureVerticalError(mesh, out.grid, spec.coreGround);
   out.mesh = std::move(mesh);
   if (spec.textureW > 0 && spec.textureH > 0) {

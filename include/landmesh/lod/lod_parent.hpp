@@ -80,6 +80,7 @@ struct LodParent {
   VerticalError error;            // final mesh against `grid`
   BorderLineStats border;
   int64_t refined = 0;            // points the bound restoration inserted
+  int64_t unfixable = 0;          // violations it found at existing vertices (error may exceed the bound there)
 };
 
 // The parent of `children` (1 to 4 pieces, in any order; sorted here by
