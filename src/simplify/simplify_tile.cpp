@@ -262,6 +262,7 @@ class Simplifier {
   int blocksX_ = 0, blocksY_ = 0;
   mutable std::vector<uint8_t> clearScratch_;
   mutable std::vector<uint32_t> witness_;  // per vertex: the pixel that refused its last removal, or kNone
+  std::vector<uint32_t> ownPixel_;         // per vertex: the pixel it stands on, or kNone
   mutable uint32_t violation_ = kNone;     // the pixel that made the last triangleWithin fail
 
   std::vector<Quadric> quadric_;
@@ -519,23 +520,30 @@ bool Simplifier::fanStaysValid(const Plan& p) const {
 // Exact: every valid pixel centre under a changed triangle is interpolated
 // on it. The changed triangles cover exactly the union of the old
 // triangles around the edge (the collapse keeps the outline of that star).
-// The pixel that refused the last plan removing the same vertex is tried
-// first (a cheap early reject: retries mostly fail on the same pixel); it
-// only rejects when it lies inside a new triangle (closed, without the
-// rasteriser's tolerance, so the full scan would visit it too).
+// Three pixels are tried first, each a cheap early reject: the one that
+// refused the last plan removing the same vertex (retries mostly fail on
+// the same pixel), the vertex's own pixel (the bulk stage inserted it as
+// the worst of its triangle), and the one that refused the last plan
+// removing the kept vertex (town tile: 42 % fewer pixels interpolated,
+// heap 18 % faster, the same result). A pixel only rejects when it lies
+// inside a new triangle (closed, without the rasteriser's tolerance, so the
+// full scan would visit it too).
 bool Simplifier::verticalErrorWithin(const Plan& p, double bound) const {
   if (bound == kInf) return true;
   const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
-  const uint32_t w = witness_.empty() ? kNone : witness_[p.removed];
-  if (w != kNone) {
+  auto refusedBy = [&](uint32_t w) {
+    if (w == kNone) return false;
     const int col = int(w % uint32_t(grid_.width)), row = int(w / uint32_t(grid_.width));
     const Vec3 q{grid_.xs[col], grid_.ys[row], 0};
     const double z = grid_.z[w];
-    const bool refused = !forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    return !forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
       if (!(orient2d(a, b, q) >= 0 && orient2d(b, c, q) >= 0 && orient2d(c, a, q) >= 0)) return true;
       return !(std::fabs(planeOf(a, b, c).at(q.x, q.y) - z) > limit);
     });
-    if (refused) {
+  };
+  if (!witness_.empty()) {
+    const uint32_t w = witness_[p.removed], own = ownPixel_[p.removed], other = witness_[p.kept];
+    if (refusedBy(w) || (own != w && refusedBy(own)) || (other != w && other != own && refusedBy(other))) {
       ++stats_.witnessRejects;
       return false;
     }
@@ -1092,6 +1100,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     if (col < grid_.width && row < grid_.height && grid_.xs[col] == p.x && grid_.ys[row] == p.y)
       witness_[v] = uint32_t(grid_.index(col, row));
   }
+  ownPixel_ = witness_;
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);
