@@ -372,32 +372,34 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
   std::vector<std::map<int64_t, LodJobPtr>> waiting(withLod ? lod->contexts.size() : 0);
   std::vector<std::unique_ptr<flow::function_node<ResultPtr, flow::continue_msg>>> lodDone;
   for (std::size_t l = 0; withLod && l < lod->contexts.size(); ++l) {
-    const RunContext& parentCtx = *lod->contexts[l];
-    const TilePlan& childPlan = l == 0 ? ctx.plan : lod->contexts[l - 1]->plan;
-    boards.push_back(std::make_unique<BoardNode>(g, flow::serial, [&, l](LodChild child, BoardNode::output_ports_type& ports) {
+    // (The nodes outlive this loop: they hold pointers, not references to its locals.)
+    const RunContext* parentCtx = lod->contexts[l].get();
+    const TilePlan* childPlan = l == 0 ? &ctx.plan : &lod->contexts[l - 1]->plan;
+    std::map<int64_t, LodJobPtr>* board = &waiting[l];
+    boards.push_back(std::make_unique<BoardNode>(g, flow::serial, [board, parentCtx, childPlan](LodChild child, BoardNode::output_ports_type& ports) {
       const TileKey pk{child.key.row / 2, child.key.col / 2};
-      LodJobPtr& job = waiting[l][parentCtx.plan.indexOf(pk)];
+      LodJobPtr& job = (*board)[parentCtx->plan.indexOf(pk)];
       if (!job) job = std::make_shared<LodJob>(), job->key = pk;
       job->children.push_back(std::move(child));
       std::size_t expected = 0;
-      for (int64_t r = 2 * pk.row; r < std::min(2 * pk.row + 2, childPlan.Nh); ++r)
-        for (int64_t c = 2 * pk.col; c < std::min(2 * pk.col + 2, childPlan.Nw); ++c) ++expected;
+      for (int64_t r = 2 * pk.row; r < std::min(2 * pk.row + 2, childPlan->Nh); ++r)
+        for (int64_t c = 2 * pk.col; c < std::min(2 * pk.col + 2, childPlan->Nw); ++c) ++expected;
       if (job->children.size() < expected) return;
       LodJobPtr ready = std::move(job);
-      waiting[l].erase(parentCtx.plan.indexOf(pk));
+      board->erase(parentCtx->plan.indexOf(pk));
       std::get<0>(ports).try_put(std::move(ready));
     }));
     const bool top = l + 1 == lod->contexts.size();
-    builds.push_back(std::make_unique<BuildNode>(g, flow::unlimited, [&, top](LodJobPtr job, BuildNode::output_ports_type& ports) {
+    builds.push_back(std::make_unique<BuildNode>(g, flow::unlimited, [parentCtx, top](LodJobPtr job, BuildNode::output_ports_type& ports) {
       LodChild next;
       next.key = job->key;
       ResultPtr result;
       try {
-        result = lodStage(parentCtx, *job, top ? nullptr : &next);
+        result = lodStage(*parentCtx, *job, top ? nullptr : &next);
       } catch (const std::exception& e) {
         result = std::make_shared<TileResult>();
         result->key = job->key;
-        result->status = Status::runtime("3D Tiles parent lod" + std::to_string(parentCtx.level) + "/" +
+        result->status = Status::runtime("3D Tiles parent lod" + std::to_string(parentCtx->level) + "/" +
                                          job->key.name() + ": " + e.what());
         next.piece.reset();
         next.status = result->status;
@@ -406,10 +408,10 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
       std::get<0>(ports).try_put(std::move(result));
       if (!top) std::get<1>(ports).try_put(std::move(next));
     }));
-    std::vector<TileResult>& slot = lod->results[l];
+    std::vector<TileResult>* slot = &lod->results[l];
     lodDone.push_back(std::make_unique<flow::function_node<ResultPtr, flow::continue_msg>>(
-        g, flow::serial, [&slot, &parentCtx](ResultPtr r) {
-          slot[static_cast<std::size_t>(parentCtx.plan.indexOf(r->key))] = *r;
+        g, flow::serial, [slot, parentCtx](ResultPtr r) {
+          (*slot)[static_cast<std::size_t>(parentCtx->plan.indexOf(r->key))] = *r;
           return flow::continue_msg();
         }));
     flow::make_edge(*boards[l], *builds[l]);
