@@ -78,11 +78,6 @@ std::vector<uint8_t> parentTexture(const std::vector<const LodPiece*>& children,
 
 }  // namespace
 
-std::size_t LodPiece::bytes() const {
-  return mesh.positions.size() * sizeof(Vec3) + mesh.colors.size() * sizeof(Rgb) + mesh.triangles.size() * sizeof(Tri) +
-         z.size() * sizeof(float) + (xs.size() + ys.size()) * sizeof(double) + rgb.size();
-}
-
 std::vector<uint8_t> halveImage(const uint8_t* rgb, int w, int h, int* outW, int* outH) {
   const int hw = (w + 1) / 2, hh = (h + 1) / 2;
   std::vector<uint8_t> out(static_cast<std::size_t>(hw) * hh * 3);

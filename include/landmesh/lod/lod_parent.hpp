@@ -48,8 +48,6 @@ struct LodPiece {
   // empty when untextured.
   std::vector<uint8_t> rgb;
   int tw = 0, th = 0;
-
-  std::size_t bytes() const;
 };
 
 // Builds the piece of a finished tile. `grid` holds the tile's heights,
