@@ -14,4 +14,4 @@ if [ ! -f "$scene/dsm.tif" ]; then
 fi
 ./build/landmesh run --dsm "$scene/dsm.tif" --ortho "$scene/ortho.tif" --out "$result" --force
 echo
-echo "Output: $result/scene.wrl (VRML root), $result/tiles/ (OBJ/VRML/JPEG per tile), $result/report.json"
+echo "Output: $result/scene.wrl (VRML root), $result/tiles/ (OBJ/VRML/JPEG per tile), $result/preview.png, $result/report.json"
