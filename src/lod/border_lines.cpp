@@ -46,7 +46,17 @@ class BorderSimplifier {
     }
   }
 
-  void run(const std::vector<SeamLine>& lines, double tolerance) {
+  // The lines, then (holeTolerance > 0) the hole outlines, then compact.
+  void run(const std::vector<SeamLine>& lines, double tolerance, double holeTolerance) {
+    simplifyLines(lines, tolerance);
+    if (holeTolerance > 0) simplifyHoles(lines, holeTolerance, tolerance);
+    compact();
+  }
+
+  BorderLineStats stats() const { return stats_; }
+
+ private:
+  void simplifyLines(const std::vector<SeamLine>& lines, double tolerance) {
     std::vector<uint32_t> drop;
     for (const SeamLine& line : lines) {
       // Chains: start where the boundary arrives on the line from off it.
@@ -125,12 +135,8 @@ class BorderSimplifier {
       }
       if (removed == 0) break;
     }
-    compact();
   }
 
-  BorderLineStats stats() const { return stats_; }
-
- private:
   bool onLine(const SeamLine& line, uint32_t v) const { return line.contains(mesh_.positions[v]); }
 
   // Is every point of `pts` within `tolerance` of segment a-b seen from
@@ -237,29 +243,14 @@ class BorderSimplifier {
     return true;
   }
 
-public:
+  // Drops the removed triangles and the vertices nothing uses any more.
   void compact() {
-    std::vector<uint32_t> index(mesh_.positions.size(), kNone);
     std::vector<Tri> tris;
-    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
-      if (!alive_[t]) continue;
-      tris.push_back(mesh_.triangles[t]);
-      for (uint32_t w : mesh_.triangles[t].v) index[w] = 0;
-    }
-    TileMesh out;
-    for (uint32_t v = 0; v < mesh_.positions.size(); ++v) {
-      if (index[v] == kNone) continue;
-      index[v] = static_cast<uint32_t>(out.positions.size());
-      out.positions.push_back(mesh_.positions[v]);
-      if (mesh_.hasColors()) out.colors.push_back(mesh_.colors[v]);
-    }
-    for (Tri& tr : tris)
-      for (uint32_t& w : tr.v) w = index[w];
-    out.triangles = std::move(tris);
-    mesh_ = std::move(out);
+    for (uint32_t t = 0; t < mesh_.triangles.size(); ++t)
+      if (alive_[t]) tris.push_back(mesh_.triangles[t]);
+    mesh_ = keepUsedVertices(mesh_, std::move(tris));
   }
 
-private:
   TileMesh& mesh_;
   std::vector<uint32_t> out_, in_;  // boundary successor / predecessor, kNone if not on the boundary
   std::vector<uint8_t> manifold_;   // at most one boundary edge out and in
@@ -301,9 +292,7 @@ std::vector<std::size_t> profileKeep(const std::vector<double>& along, const std
 BorderLineStats simplifyBorderLines(TileMesh& mesh, const std::vector<SeamLine>& lines, double tolerance,
                                     double holeTolerance) {
   BorderSimplifier s(mesh);
-  s.run(lines, tolerance);
-  if (holeTolerance > 0) s.simplifyHoles(lines, holeTolerance, tolerance);
-  else s.compact();
+  s.run(lines, tolerance, holeTolerance);
   return s.stats();
 }
 

@@ -292,22 +292,7 @@ bool Rtin::run(const TileMesh& mesh, TileMesh* result, PredecimateStats* stats, 
     }
   }
   // 5. Keep the used vertices, in their order.
-  std::vector<uint32_t> newIndex(n, kNone);
-  for (const Tri& t : tris)
-    for (uint32_t v : t.v) newIndex[v] = 0;
-  TileMesh out;
-  if (kept) kept->clear();
-  for (uint32_t v = 0; v < n; ++v) {
-    if (newIndex[v] == kNone) continue;
-    if (kept) kept->push_back(v);
-    newIndex[v] = static_cast<uint32_t>(out.positions.size());
-    out.positions.push_back(mesh.positions[v]);
-    if (mesh.hasColors()) out.colors.push_back(mesh.colors[v]);
-  }
-  for (Tri& t : tris)
-    for (uint32_t& v : t.v) v = newIndex[v];
-  out.triangles = std::move(tris);
-  *result = std::move(out);
+  *result = keepUsedVertices(mesh, std::move(tris), kept);
   if (stats) *stats = stats_;
   return true;
 }

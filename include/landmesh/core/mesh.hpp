@@ -12,6 +12,7 @@
 #include <algorithm>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace landmesh {
@@ -55,6 +56,30 @@ struct Rect {
 
 // Twice the signed area of triangle (a, b, c) projected on the x-y plane;
 // positive when counter-clockwise seen from above.
+// The mesh made of `triangles` (indices into `mesh`) and the vertices they
+// use, in their original order, with their colours; kept (when non-null)
+// gets each new vertex's index in `mesh`.
+inline TileMesh keepUsedVertices(const TileMesh& mesh, std::vector<Tri> triangles,
+                                 std::vector<uint32_t>* kept = nullptr) {
+  constexpr uint32_t kUnused = 0xffffffffu;
+  std::vector<uint32_t> index(mesh.positions.size(), kUnused);
+  for (const Tri& t : triangles)
+    for (uint32_t v : t.v) index[v] = 0;
+  TileMesh out;
+  if (kept) kept->clear();
+  for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
+    if (index[v] == kUnused) continue;
+    if (kept) kept->push_back(v);
+    index[v] = static_cast<uint32_t>(out.positions.size());
+    out.positions.push_back(mesh.positions[v]);
+    if (mesh.hasColors()) out.colors.push_back(mesh.colors[v]);
+  }
+  for (Tri& t : triangles)
+    for (uint32_t& v : t.v) v = index[v];
+  out.triangles = std::move(triangles);
+  return out;
+}
+
 inline double orient2d(const Vec3& a, const Vec3& b, const Vec3& c) {
   return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
 }
