@@ -35,6 +35,7 @@ namespace landmesh {
 namespace {
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+constexpr double kErrorFloor = 1e-7;  // metres: pixel errors at most this are rounding
 
 int64_t floorDiv(int64_t a, int64_t b) {
   int64_t q = a / b;
@@ -289,6 +290,9 @@ bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertio
                          std::vector<uint32_t>* kept) {
   if (w_ < 3 || h_ < 3 || w_ > 65535 || h_ > 65535) return false;
   if (int(g_.xs.size()) != w_ || int(g_.ys.size()) != h_) return false;
+  // Errors below kErrorFloor are taken as rounding (an inserted pixel's own
+  // error is not exactly 0): a tighter bound is left to the caller.
+  if (!(o_.bound - 1e-9 >= kErrorFloor)) return false;
   // Evenly spaced centres: the lattice predicates then decide exactly what
   // the raster-frame ones would.
   const double dx = (g_.xs.back() - g_.xs.front()) / (w_ - 1), dy = (g_.ys.front() - g_.ys.back()) / (h_ - 1);
@@ -346,7 +350,7 @@ bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertio
   stats_.startTriangles = int64_t(nt);
 
   for (uint32_t t = 0; t < nt; ++t) scan(t);
-  const double limit = std::max(o_.bound - 1e-9, 1e-7);
+  const double limit = o_.bound - 1e-9;
   while (!heap_.empty()) {
     const Entry top = heap_.front();
     if (top.stamp != stamp_[top.tri]) {
@@ -354,12 +358,12 @@ bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertio
       heap_.pop_back();
       continue;
     }
-    if (top.err <= (int64_t(t_.size()) < o_.minTriangles ? 1e-7 : limit)) break;
+    if (top.err <= (int64_t(t_.size()) < o_.minTriangles ? kErrorFloor : limit)) break;
     if (o_.maxTriangles > 0 && int64_t(t_.size()) >= o_.maxTriangles) break;
     std::pop_heap(heap_.begin(), heap_.end());
     heap_.pop_back();
     const uint32_t pixel = cand_[top.tri];
-    if (pixel == kNone || vertexOfPix_[pixel] != kNone) {  // cannot happen above the 1e-7 floor
+    if (pixel == kNone || vertexOfPix_[pixel] != kNone) {  // cannot happen above kErrorFloor
       err_[top.tri] = 0;
       continue;
     }

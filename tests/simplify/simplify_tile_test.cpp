@@ -132,6 +132,19 @@ TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
   }
 }
 
+// A bound below the bulk stage's rounding floor (fuzzer finding: 4.8e-8 m
+// left at --max-error 1e-12): the bound still holds, whatever stage runs.
+TEST(SimplifyTile, BoundsBelowAMicrometreHold) {
+  const HeightGrid g = makeGrid(130, 130, 0.2, [](int i, int j) { return float(5e-8 * ((i * 7 + j * 13) % 5)); });
+  const TileMesh in = buildGridMesh(g);
+  for (double maxError : {1e-12, 3e-8, 2e-7}) {
+    SCOPED_TRACE("maxError " + std::to_string(maxError));
+    const TileMesh out = simplifyTile(g, in, errorMode(maxError));
+    expectTileInvariants(in, out, g);
+    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, maxError);
+  }
+}
+
 TEST(SimplifyTile, RatioModeStopsAtTarget) {
   const HeightGrid g = randomScene(11, 80, 70, 0.02);
   const TileMesh in = buildGridMesh(g);

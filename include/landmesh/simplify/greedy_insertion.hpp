@@ -52,9 +52,10 @@ struct GreedyInsertionStats {
 // and (unless maxTriangles stopped it) every covered valid pixel centre
 // within options.bound of its triangle. Returns false and leaves `out`
 // alone when the mesh is not the grid mesh of `grid`, the window is smaller
-// than 3 x 3 or larger than 65535, or its pixel centres are not evenly
-// spaced (a clipped last block when sampling): the caller then simplifies
-// another way. Deterministic; never throws except on allocation failure.
+// than 3 x 3 or larger than 65535, its pixel centres are not evenly
+// spaced (a clipped last block when sampling), or options.bound is under
+// 0.1 micrometre (below that its errors are rounding): the caller then
+// simplifies another way. Deterministic; never throws except on allocation failure.
 bool greedyInsertionMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileMesh* out,
                          const GreedyInsertionOptions& options, GreedyInsertionStats* stats = nullptr,
                          std::vector<uint32_t>* kept = nullptr);
