@@ -266,15 +266,20 @@ int main(int argc, char** argv) {
   std::vector<Input> inputs;
   const std::string townName = "town " + std::to_string(townSize) + "^2 0.2m";
   if (townName.find(only) != std::string::npos) inputs.push_back({townName, townTile(townSize)});
-  for (const char* dir : {"ign-bresse-village", "ign-montpellier-centre"}) {
-    if (std::string(dir).find(only) == std::string::npos) continue;
-    const std::filesystem::path d = std::filesystem::path(data) / dir;
-    if (!std::filesystem::exists(d / "dsm_050cm_holes.tif")) continue;
-    Input in{dir, {}};
-    const std::filesystem::path ortho = d / "ortho_rgb_050cm_filled.tif";
-    if (readDsm((d / "dsm_050cm_holes.tif").string(), std::filesystem::exists(ortho) ? ortho.string() : "", &in.grid))
-      inputs.push_back(std::move(in));
-  }
+  // Each real DSM twice: with its nodata holes, and filled (no nodata, the
+  // common case of a lidar DSM).
+  for (const char* dir : {"ign-bresse-village", "ign-montpellier-centre"})
+    for (const char* variant : {"holes", "filled"}) {
+      const std::string name = std::string(dir) + (variant[0] == 'f' ? " filled" : "");
+      if (name.find(only) == std::string::npos) continue;
+      const std::filesystem::path d = std::filesystem::path(data) / dir;
+      const std::filesystem::path dsm = d / ("dsm_050cm_" + std::string(variant) + ".tif");
+      if (!std::filesystem::exists(dsm)) continue;
+      Input in{name, {}};
+      const std::filesystem::path ortho = d / "ortho_rgb_050cm_filled.tif";
+      if (readDsm(dsm.string(), std::filesystem::exists(ortho) ? ortho.string() : "", &in.grid))
+        inputs.push_back(std::move(in));
+    }
 
   std::vector<Row> rows;
   char label[64];

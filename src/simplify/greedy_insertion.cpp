@@ -9,10 +9,14 @@
 //   greedy insertion for height maps, with a heap of triangles.
 //
 // What differs here:
-// - the start is not two triangles over the window but the coarsest RTIN of
+// - a window without nodata starts, as in those, from two triangles over
+//   its corners; a window with nodata starts from the coarsest RTIN of
 //   rtin_predecimate (two triangles per power-of-two block, the grid mesh's
 //   own cells next to nodata), so holes keep their exact outline and their
-//   boundary vertices, and the window's border lines stay straight;
+//   boundary vertices. Either way the window's border lines stay straight.
+//   (The RTIN start for every window cost the town's 528 x 528 windows
+//   about 7 k start triangles in the power-of-two strips of the right and
+//   bottom borders, whose vertices the heap then had to remove again.);
 // - every predicate (orientation, in-circle, which pixels a triangle
 //   covers) is exact integer arithmetic on the (column, row) lattice, so no
 //   triangle can degenerate or flip and a pixel on an edge is split onto
@@ -82,6 +86,7 @@ class GreedyInserter {
 
  private:
   LPoint lp(uint32_t v) const { return {int32_t(vpix_[v] % uint32_t(w_)), -int32_t(vpix_[v] / uint32_t(w_))}; }
+  bool startTriangulation(const TileMesh& gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const;
   uint32_t addVertex(uint32_t pixel);
   void scan(uint32_t t);
   void touch(uint32_t t);
@@ -286,6 +291,31 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
   for (uint32_t c : changed_) scan(c);
 }
 
+// The triangulation the insertions start from: two triangles over the
+// corners when every pixel is valid, else the coarsest RTIN. Its vertices as
+// grid mesh vertices in `kept`.
+bool GreedyInserter::startTriangulation(const TileMesh& gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const {
+  if (gridMesh.positions.size() == g_.z.size() && gridMesh.triangles.size() == 2 * std::size_t(w_ - 1) * (h_ - 1)) {
+    // No nodata: grid vertex = pixel, which the positions must show.
+    for (int j = 0; j < h_; ++j)
+      for (int i = 0; i < w_; ++i) {
+        const std::size_t k = g_.index(i, j);
+        const Vec3& p = gridMesh.positions[k];
+        if (p.x != g_.xs[i] || p.y != g_.ys[j] || p.z != double(g_.z[k])) return false;
+      }
+    // Vertices 0 NW, 1 NE, 2 SW, 3 SE; counter-clockwise seen from above
+    // (row grows southwards).
+    const uint32_t w = uint32_t(w_), e = w - 1, s = uint32_t(h_ - 1) * w;
+    *kept = {0, e, s, s + e};
+    coarse->positions.clear();
+    coarse->triangles = {{{0, 2, 3}}, {{0, 3, 1}}};
+    return true;
+  }
+  PredecimateOptions po;
+  po.bound = INFINITY;
+  return predecimateGridMesh(g_, gridMesh, coarse, po, nullptr, kept);
+}
+
 bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertionStats* stats,
                          std::vector<uint32_t>* kept) {
   if (w_ < 3 || h_ < 3 || w_ > 65535 || h_ > 65535) return false;
@@ -302,11 +332,9 @@ bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertio
   for (int j = 0; j < h_; ++j)
     if (std::fabs(g_.ys[j] - (g_.ys.front() - j * dy)) > 1e-6 * dy) return false;
 
-  PredecimateOptions po;
-  po.bound = INFINITY;
   TileMesh coarse;
   std::vector<uint32_t> coarseKept;
-  if (!predecimateGridMesh(g_, gridMesh, &coarse, po, nullptr, &coarseKept)) return false;
+  if (!startTriangulation(gridMesh, &coarse, &coarseKept)) return false;
   // Grid mesh vertex -> pixel (one vertex per valid pixel, row-major).
   std::vector<uint32_t> pixOfGridVertex;
   pixOfGridVertex.reserve(gridMesh.positions.size());

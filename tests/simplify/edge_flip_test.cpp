@@ -52,6 +52,7 @@ TEST(SimplifyEdgeFlips, TownWindowKeepsGuaranteesWithFewerTriangles) {
     EXPECT_GT(withFlips.edgeFlips, 0);
     EXPECT_TRUE(out == simplifyTile(g, in, o)) << "not deterministic";
     o.flipCycles = 0;
+    o.bulkFlipPasses = 0;
     const TileMesh plain = simplifyTile(g, in, o, &without);
     EXPECT_EQ(without.edgeFlips, 0);
     EXPECT_LT(double(out.triangles.size()), 0.85 * double(plain.triangles.size()))
@@ -68,6 +69,7 @@ TEST(SimplifyEdgeFlips, RatioModeErrorDoesNotGrow) {
   const TileMesh out = simplifyTile(g, in, o);
   expectTileInvariants(in, out, g);
   o.ratioFlipCycles = 0;
+  o.bulkFlipPasses = 0;
   const TileMesh plain = simplifyTile(g, in, o);
   EXPECT_NEAR(double(out.triangles.size()), double(plain.triangles.size()), 2);
   const VerticalError e = measureVerticalError(out, g, windowRect(g));

@@ -101,6 +101,23 @@ TEST(GreedyInsertion, PlaneIsTwoTrianglesAndASpikeIsKept) {
   expectTileInvariants(buildGridMesh(g), out, g);
 }
 
+// Not a power of two plus one: without nodata the start is still the two
+// triangles over the corners (no strips of small blocks along the borders),
+// so a plane stays two triangles; nodata brings the RTIN start back.
+TEST(GreedyInsertion, WindowsWithoutNodataStartFromTwoTriangles) {
+  HeightGrid g = makeGrid(100, 37, 0.2, [](int i, int j) { return float(1 - 0.02 * i + 0.07 * j); });
+  TileMesh out;
+  GreedyInsertionStats st;
+  ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, GreedyInsertionOptions{0.001}, &st));
+  EXPECT_EQ(st.startTriangles, 2);
+  EXPECT_EQ(out.triangles.size(), 2u);
+  expectGreedyResult(g, 0.001);
+  g.z[g.index(40, 20)] = NAN;
+  ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, GreedyInsertionOptions{0.001}, &st));
+  EXPECT_GT(st.startTriangles, 2);
+  expectGreedyResult(g, 0.001);
+}
+
 TEST(GreedyInsertion, TriangleBudgets) {
   const HeightGrid g = scene(3, 129, 129, false);  // one 128-cell block: two triangles to start
   const TileMesh in = buildGridMesh(g);

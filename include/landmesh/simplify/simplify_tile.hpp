@@ -78,6 +78,10 @@ struct SimplifyOptions {
   // disables. (Town 512^2 at 0.5 m: 9.3k -> 5.3k triangles; at 0.5 %: RMSE
   // 0.61 -> 0.44 m, max 6.4 -> 3.2 m.)
   int flipPasses = 1;
+  // Ratio mode: flip passes over the bulk stage's (Delaunay) mesh before the
+  // first heap stage. (Town 512^2 at 0.5 %: RMSE 0.180 -> 0.145 m at the
+  // same time; the real DSMs' RMSE within +-1 %.)
+  int bulkFlipPasses = 3;
   int flipCycles = 6;
   int ratioFlipCycles = 3;
   double flipMinGain = 0.01;
