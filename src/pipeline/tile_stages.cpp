@@ -62,23 +62,27 @@ void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile) {
 void meshStage(const RunContext& ctx, DenseTile& tile) {
   if (!tile.result.status.isOk()) return;
   StageTimer timer(tile.result.seconds.mesh);
-  tile.mesh = buildGridMesh(tile.grid);
+  // Simplification takes the grid mesh from the grid itself (simplifyGrid:
+  // it is built only where the bulk stage cannot start from the grid).
+  if (!ctx.config.simplify) tile.mesh = buildGridMesh(tile.grid);
   // Grid triangles of the core: those whose centroid lies in it (half-open),
   // so that the tiles' counts add up to the whole raster's grid.
   const Rect core = ctx.coreGround(tile.result.key);
+  const HeightGrid& g = tile.grid;
+  const uint32_t w = uint32_t(g.width);
   int64_t inCore = 0;
-  for (const Tri& t : tile.mesh.triangles) {
-    const Vec3 &a = tile.mesh.positions[t.v[0]], &b = tile.mesh.positions[t.v[1]], &c = tile.mesh.positions[t.v[2]];
-    const double x = (a.x + b.x + c.x) / 3.0, y = (a.y + b.y + c.y) / 3.0;
+  forEachGridTriangle(g, [&](const Tri&, const std::array<uint32_t, 3>& p) {
+    const double x = (g.xs[p[0] % w] + g.xs[p[1] % w] + g.xs[p[2] % w]) / 3.0;
+    const double y = (g.ys[p[0] / w] + g.ys[p[1] / w] + g.ys[p[2] / w]) / 3.0;
     inCore += x >= core.xmin && x < core.xmax && y > core.ymin && y <= core.ymax;
-  }
+  });
   tile.result.trianglesIn = inCore;
 }
 
 void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   if (!tile.result.status.isOk() || !ctx.config.simplify) return;
   StageTimer timer(tile.result.seconds.simplify);
-  tile.mesh = simplifyTile(tile.grid, std::move(tile.mesh), ctx.config.simplifyOptions);
+  tile.mesh = simplifyGrid(tile.grid, ctx.config.simplifyOptions);
 }
 
 ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {

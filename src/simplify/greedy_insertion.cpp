@@ -82,11 +82,12 @@ struct Entry {
 class GreedyInserter {
  public:
   GreedyInserter(const HeightGrid& g, const GreedyInsertionOptions& o) : g_(g), o_(o), w_(g.width), h_(g.height) {}
-  bool run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertionStats* stats, std::vector<uint32_t>* kept);
+  // gridMesh null: the grid has no nodata and its grid mesh is not built.
+  bool run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertionStats* stats, std::vector<uint32_t>* kept);
 
  private:
   LPoint lp(uint32_t v) const { return {int32_t(vpix_[v] % uint32_t(w_)), -int32_t(vpix_[v] / uint32_t(w_))}; }
-  bool startTriangulation(const TileMesh& gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const;
+  bool startTriangulation(const TileMesh* gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const;
   uint32_t addVertex(uint32_t pixel);
   void scan(uint32_t t);
   void touch(uint32_t t);
@@ -294,13 +295,18 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
 // The triangulation the insertions start from: two triangles over the
 // corners when every pixel is valid, else the coarsest RTIN. Its vertices as
 // grid mesh vertices in `kept`.
-bool GreedyInserter::startTriangulation(const TileMesh& gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const {
-  if (gridMesh.positions.size() == g_.z.size() && gridMesh.triangles.size() == 2 * std::size_t(w_ - 1) * (h_ - 1)) {
+bool GreedyInserter::startTriangulation(const TileMesh* gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const {
+  if (!gridMesh) {
+    for (float z : g_.z)
+      if (std::isnan(z)) return false;
+  }
+  if (!gridMesh || (gridMesh->positions.size() == g_.z.size() &&
+                    gridMesh->triangles.size() == 2 * std::size_t(w_ - 1) * (h_ - 1))) {
     // No nodata: grid vertex = pixel, which the positions must show.
-    for (int j = 0; j < h_; ++j)
+    for (int j = 0; gridMesh && j < h_; ++j)
       for (int i = 0; i < w_; ++i) {
         const std::size_t k = g_.index(i, j);
-        const Vec3& p = gridMesh.positions[k];
+        const Vec3& p = gridMesh->positions[k];
         if (p.x != g_.xs[i] || p.y != g_.ys[j] || p.z != double(g_.z[k])) return false;
       }
     // Vertices 0 NW, 1 NE, 2 SW, 3 SE; counter-clockwise seen from above
@@ -313,10 +319,10 @@ bool GreedyInserter::startTriangulation(const TileMesh& gridMesh, TileMesh* coar
   }
   PredecimateOptions po;
   po.bound = INFINITY;
-  return predecimateGridMesh(g_, gridMesh, coarse, po, nullptr, kept);
+  return predecimateGridMesh(g_, *gridMesh, coarse, po, nullptr, kept);
 }
 
-bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertionStats* stats,
+bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertionStats* stats,
                          std::vector<uint32_t>* kept) {
   if (w_ < 3 || h_ < 3 || w_ > 65535 || h_ > 65535) return false;
   if (int(g_.xs.size()) != w_ || int(g_.ys.size()) != h_) return false;
@@ -337,7 +343,7 @@ bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertio
   if (!startTriangulation(gridMesh, &coarse, &coarseKept)) return false;
   // Grid mesh vertex -> pixel (one vertex per valid pixel, row-major).
   std::vector<uint32_t> pixOfGridVertex;
-  pixOfGridVertex.reserve(gridMesh.positions.size());
+  pixOfGridVertex.reserve(g_.z.size());
   for (std::size_t k = 0; k < g_.z.size(); ++k)
     if (!std::isnan(g_.z[k])) pixOfGridVertex.push_back(uint32_t(k));
   vertexOfPix_.assign(g_.z.size(), kNone);
@@ -414,8 +420,14 @@ bool GreedyInserter::run(const TileMesh& gridMesh, TileMesh* out, GreedyInsertio
   for (uint32_t v : order) {
     const uint32_t gv = gridVertexOfPix[vpix_[v]];
     newIndex[v] = uint32_t(result.positions.size());
-    result.positions.push_back(gridMesh.positions[gv]);
-    if (gridMesh.hasColors()) result.colors.push_back(gridMesh.colors[gv]);
+    if (gridMesh) {
+      result.positions.push_back(gridMesh->positions[gv]);
+      if (gridMesh->hasColors()) result.colors.push_back(gridMesh->colors[gv]);
+    } else {  // as buildGridMesh would place it
+      const uint32_t k = vpix_[v];
+      result.positions.push_back({g_.xs[k % uint32_t(w_)], g_.ys[k / uint32_t(w_)], double(g_.z[k])});
+      if (g_.hasColors()) result.colors.push_back(g_.colors[k]);
+    }
     if (kept) kept->push_back(gv);
   }
   result.triangles.reserve(t_.size());
@@ -431,7 +443,13 @@ bool greedyInsertionMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileM
                          const GreedyInsertionOptions& options, GreedyInsertionStats* stats,
                          std::vector<uint32_t>* kept) {
   GreedyInserter gi(grid, options);
-  return gi.run(gridMesh, out, stats, kept);
+  return gi.run(&gridMesh, out, stats, kept);
+}
+
+bool greedyInsertionFromGrid(const HeightGrid& grid, TileMesh* out, const GreedyInsertionOptions& options,
+                             GreedyInsertionStats* stats, std::vector<uint32_t>* kept) {
+  GreedyInserter gi(grid, options);
+  return gi.run(nullptr, out, stats, kept);
 }
 
 }  // namespace landmesh

@@ -41,6 +41,7 @@
 #include <span>
 #include <vector>
 
+#include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/greedy_insertion.hpp"
 #include "landmesh/simplify/quadric.hpp"
 #include "landmesh/simplify/rtin_predecimate.hpp"
@@ -207,13 +208,19 @@ class Simplifier {
  public:
   Simplifier(const HeightGrid& grid, TileMesh&& mesh, const SimplifyOptions& options)
       : grid_(grid), frame_(GridFrame::of(grid)), opt_(options), mesh_(std::move(mesh)) {}
+  // The grid mesh of `grid`, built only if the bulk stage cannot start from
+  // the grid itself.
+  Simplifier(const HeightGrid& grid, const SimplifyOptions& options)
+      : grid_(grid), frame_(GridFrame::of(grid)), opt_(options), fromGrid_(true) {}
 
   TileMesh run(SimplifyStats* stats);
 
  private:
   // Setup.
   void initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner);
-  std::vector<uint32_t> ownersOf(const TileMesh& gridMesh, const std::vector<uint32_t>& kept) const;
+  void initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner);
+  void addSourceTriangle(const Vec3 (&p)[3], const Rgb* const (&c)[3], const uint32_t (&owner)[3]);
+  std::vector<uint32_t> ownersOf(std::size_t gridVertices, const std::vector<uint32_t>& kept) const;
   void classifyVertices();
   void segmentPlanarRegions();
   // Topology and geometry tests.
@@ -248,6 +255,7 @@ class Simplifier {
   GridFrame frame_;
   SimplifyOptions opt_;
   TileMesh mesh_;
+  bool fromGrid_ = false;  // mesh_ is not (yet) the grid mesh: the bulk stage starts from the grid
   Vec3 origin_;
   bool useColor_ = false;
   double colorWeight2_ = 0;
@@ -291,34 +299,65 @@ void Simplifier::initQuadricsAndColors(const TileMesh& source, const std::vector
   quadric_.assign(n, Quadric{});
   color_.assign(n, ColorMoments{});
   for (const Tri& t : source.triangles) {
-    const Vec3 a = local(source.positions[t.v[0]]), b = local(source.positions[t.v[1]]),
-               c = local(source.positions[t.v[2]]);
-    const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
-    const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
-    double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-    const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-    if (!(len > 0)) continue;
-    nx /= len; ny /= len; nz /= len;
-    const double d = -(nx * a.x + ny * a.y + nz * a.z);
-    const double w = len / 6.0;  // a third of the triangle's area
-    for (uint32_t sv : t.v) {
-      const uint32_t v = owner ? (*owner)[sv] : sv;
-      quadric_[v].addPlane(nx, ny, nz, d, w);
-      if (useColor_) {
-        const Rgb& c = source.colors[sv];
-        ColorMoments& m = color_[v];
-        m.w += w;
-        m.s0 += w * c.r; m.s1 += w * c.g; m.s2 += w * c.b;
-        m.ss += w * (double(c.r) * c.r + double(c.g) * c.g + double(c.b) * c.b);
-      }
+    const Vec3 p[3] = {source.positions[t.v[0]], source.positions[t.v[1]], source.positions[t.v[2]]};
+    const Rgb* c[3] = {nullptr, nullptr, nullptr};
+    if (useColor_)
+      for (int k = 0; k < 3; ++k) c[k] = &source.colors[t.v[k]];
+    uint32_t o[3];
+    for (int k = 0; k < 3; ++k) o[k] = owner ? (*owner)[t.v[k]] : t.v[k];
+    addSourceTriangle(p, c, o);
+  }
+}
+
+// The same sums over the triangles of buildGridMesh(grid_), in its order,
+// without the mesh.
+void Simplifier::initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner) {
+  const std::size_t n = mesh_.positions.size();
+  quadric_.assign(n, Quadric{});
+  color_.assign(n, ColorMoments{});
+  const uint32_t w = uint32_t(grid_.width);
+  forEachGridTriangle(grid_, [&](const Tri& t, const std::array<uint32_t, 3>& pix) {
+    Vec3 p[3];
+    const Rgb* c[3] = {nullptr, nullptr, nullptr};
+    uint32_t o[3];
+    for (int k = 0; k < 3; ++k) {
+      p[k] = {grid_.xs[pix[k] % w], grid_.ys[pix[k] / w], double(grid_.z[pix[k]])};
+      if (useColor_) c[k] = &grid_.colors[pix[k]];
+      o[k] = owner[t.v[k]];
+    }
+    addSourceTriangle(p, c, o);
+  });
+}
+
+// Adds one source triangle's plane (a third of its area to each corner's
+// owner) and, with colour, its corners' colour moments.
+void Simplifier::addSourceTriangle(const Vec3 (&p)[3], const Rgb* const (&col)[3], const uint32_t (&owner)[3]) {
+  const Vec3 a = local(p[0]), b = local(p[1]), c = local(p[2]);
+  const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+  const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+  double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  if (!(len > 0)) return;
+  nx /= len; ny /= len; nz /= len;
+  const double d = -(nx * a.x + ny * a.y + nz * a.z);
+  const double w = len / 6.0;  // a third of the triangle's area
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t v = owner[k];
+    quadric_[v].addPlane(nx, ny, nz, d, w);
+    if (useColor_) {
+      const Rgb& rgb = *col[k];
+      ColorMoments& m = color_[v];
+      m.w += w;
+      m.s0 += w * rgb.r; m.s1 += w * rgb.g; m.s2 += w * rgb.b;
+      m.ss += w * (double(rgb.r) * rgb.r + double(rgb.g) * rgb.g + double(rgb.b) * rgb.b);
     }
   }
 }
 
 // owner[v] for every grid vertex v: the nearest corner (seen from above) of
 // a coarse triangle covering it; kept[c] is the grid vertex of coarse vertex c.
-std::vector<uint32_t> Simplifier::ownersOf(const TileMesh& gridMesh, const std::vector<uint32_t>& kept) const {
-  std::vector<uint32_t> owner(gridMesh.positions.size(), kNone);
+std::vector<uint32_t> Simplifier::ownersOf(std::size_t gridVertices, const std::vector<uint32_t>& kept) const {
+  std::vector<uint32_t> owner(gridVertices, kNone);
   std::vector<uint32_t> vertexOf(grid_.z.size(), kNone);
   uint32_t next = 0;
   for (std::size_t k = 0; k < grid_.z.size(); ++k)
@@ -1043,14 +1082,26 @@ TileMesh Simplifier::compactResult() {
 }
 
 TileMesh Simplifier::run(SimplifyStats* stats) {
-  stats_.trianglesIn = static_cast<int64_t>(mesh_.triangles.size());
-  if (mesh_.triangles.empty() || grid_.width < 2 || grid_.height < 2) {
+  const bool bulkStage = opt_.method == SimplifyMethod::kImproved && opt_.predecimate &&
+                         int64_t(grid_.width) * grid_.height >= opt_.predecimateMinPixels;
+  if (fromGrid_ && (!bulkStage || grid_.width < 3 || grid_.height < 3 ||
+                    std::any_of(grid_.z.begin(), grid_.z.end(), [](float z) { return std::isnan(z); }))) {
+    mesh_ = buildGridMesh(grid_);
+    fromGrid_ = false;
+  }
+  // Without nodata the grid mesh has two triangles per cell, and its first
+  // triangle starts at the north-west pixel.
+  stats_.trianglesIn = fromGrid_ ? 2 * int64_t(grid_.width - 1) * (grid_.height - 1)
+                                 : static_cast<int64_t>(mesh_.triangles.size());
+  if (!fromGrid_ && (mesh_.triangles.empty() || grid_.width < 2 || grid_.height < 2)) {
     stats_.trianglesOut = stats_.trianglesIn;
     if (stats) *stats = stats_;
     return std::move(mesh_);
   }
-  origin_ = {grid_.xs.front(), grid_.ys.back(), mesh_.positions[mesh_.triangles[0].v[0]].z};
-  useColor_ = mesh_.hasColors() && opt_.colorWeight > 0 && opt_.method == SimplifyMethod::kImproved;
+  origin_ = {grid_.xs.front(), grid_.ys.back(),
+             fromGrid_ ? double(grid_.z[0]) : mesh_.positions[mesh_.triangles[0].v[0]].z};
+  useColor_ = (fromGrid_ ? grid_.hasColors() : mesh_.hasColors()) && opt_.colorWeight > 0 &&
+              opt_.method == SimplifyMethod::kImproved;
   colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
   // 1e-4 pixel: a triangle keeps its orientation when written with 1 um
   // precision (OBJ, VRML text), and never becomes a sliver in a viewer.
@@ -1064,8 +1115,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   };
   TileMesh gridMesh;  // the input, when mesh_ is its pre-decimation
   std::vector<uint32_t> owner;
-  if (opt_.method == SimplifyMethod::kImproved && opt_.predecimate &&
-      int64_t(grid_.width) * grid_.height >= opt_.predecimateMinPixels) {
+  if (bulkStage) {
     PredecimateOptions po;
     po.bound = opt_.ratio > 0 ? opt_.predecimateRatioError : opt_.predecimateFraction * opt_.maxError;
     po.colorTolerance = useColor_ && opt_.ratio > 0 ? opt_.predecimateColorTolerance : 0.0;
@@ -1075,13 +1125,26 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     gio.bound = po.bound;
     gio.minTriangles = targetTriangles_;
     // Greedy insertion where the lattice is even (always at sampling 1), the
-    // RTIN where it is not (a clipped last block when sampling).
-    if (po.bound > 0 && (greedyInsertionMesh(grid_, mesh_, &coarse, gio, nullptr, &kept) ||
-                         predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept)) &&
+    // RTIN where it is not (a clipped last block when sampling). From the
+    // grid itself when it can, else (or when that fails) from the grid mesh.
+    if (fromGrid_) {
+      if (po.bound > 0 && greedyInsertionFromGrid(grid_, &coarse, gio, nullptr, &kept) &&
+          static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
+        mesh_ = std::move(coarse);
+        owner = ownersOf(grid_.z.size(), kept);
+        stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
+      } else {
+        mesh_ = buildGridMesh(grid_);
+        fromGrid_ = false;
+      }
+    }
+    if (!fromGrid_ && po.bound > 0 &&
+        (greedyInsertionMesh(grid_, mesh_, &coarse, gio, nullptr, &kept) ||
+         predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept)) &&
         static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
       gridMesh = std::move(mesh_);
       mesh_ = std::move(coarse);
-      owner = ownersOf(gridMesh, kept);
+      owner = ownersOf(gridMesh.positions.size(), kept);
       stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
     }
   }
@@ -1104,7 +1167,9 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);
-  if (owner.empty()) {
+  if (fromGrid_) {
+    initQuadricsAndColorsFromGrid(owner);
+  } else if (owner.empty()) {
     initQuadricsAndColors(mesh_, nullptr);
   } else {
     initQuadricsAndColors(gridMesh, &owner);
@@ -1188,6 +1253,11 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
 TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyOptions& options,
                       SimplifyStats* stats) {
   Simplifier s(grid, std::move(gridMesh), options);
+  return s.run(stats);
+}
+
+TileMesh simplifyGrid(const HeightGrid& grid, const SimplifyOptions& options, SimplifyStats* stats) {
+  Simplifier s(grid, options);
   return s.run(stats);
 }
 

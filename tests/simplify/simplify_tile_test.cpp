@@ -239,3 +239,56 @@ TEST(SimplifyTile, RealMontpellierCentre) {
 
 }  // namespace
 }  // namespace landmesh
+
+namespace landmesh {
+namespace {
+
+// simplifyGrid builds no grid mesh when the bulk stage can start from the
+// grid, and must still give the bytes simplifyTile gives on the grid mesh:
+// with and without nodata (which falls back to the mesh), both stop
+// criteria, colour on and off, the plain heap, windows too small for the
+// bulk stage, unevenly spaced centres (greedy insertion refuses them).
+TEST(SimplifyGrid, SameBytesAsSimplifyTileOfTheGridMesh) {
+  std::vector<std::pair<std::string, HeightGrid>> grids;
+  for (uint32_t seed = 1; seed <= 3; ++seed)
+    for (bool holes : {false, true}) {
+      grids.push_back({"seed " + std::to_string(seed) + (holes ? " holes" : ""),
+                       test::scene(seed, 120 + 31 * seed, 140 + 7 * seed, holes)});
+      grids.push_back({"small seed " + std::to_string(seed) + (holes ? " holes" : ""),
+                       test::scene(seed, 30 + seed, 25 + 2 * seed, holes)});
+    }
+  HeightGrid uneven = test::scene(4, 150, 130, false);
+  uneven.xs.back() -= 0.3 * (uneven.xs[1] - uneven.xs[0]);
+  grids.push_back({"uneven", uneven});
+  const std::string filled = test::sharedData("ign-bresse-village/dsm_050cm_filled.tif");
+  if (!filled.empty()) {
+    HeightGrid real;
+    ASSERT_TRUE(test::readDsm(filled, test::sharedData("ign-bresse-village/ortho_rgb_050cm_filled.tif"), &real));
+    grids.push_back({"bresse filled", real});
+  }
+  std::vector<std::pair<std::string, SimplifyOptions>> options(5);
+  options[0].first = "default";
+  options[1].first = "ratio";
+  options[1].second.ratio = 0.01;
+  options[2].first = "no colour";
+  options[2].second.colorWeight = 0;
+  options[3].first = "plain heap";
+  options[3].second.method = SimplifyMethod::kPlainHeap;
+  options[4].first = "tiny bound";
+  options[4].second.maxError = 1e-12;
+  for (const auto& [gname, g] : grids)
+    for (const auto& [oname, o] : options) {
+      if (o.method == SimplifyMethod::kPlainHeap && g.width > 40) continue;  // slow, and the same path
+      SCOPED_TRACE(gname + ", " + oname);
+      SimplifyStats a, b;
+      const TileMesh viaMesh = simplifyTile(g, buildGridMesh(g), o, &a);
+      const TileMesh viaGrid = simplifyGrid(g, o, &b);
+      EXPECT_TRUE(viaGrid == viaMesh);
+      EXPECT_EQ(a.trianglesIn, b.trianglesIn);
+      EXPECT_EQ(a.trianglesOut, b.trianglesOut);
+      EXPECT_EQ(a.trianglesAfterPredecimation, b.trianglesAfterPredecimation);
+    }
+}
+
+}  // namespace
+}  // namespace landmesh

@@ -115,6 +115,12 @@ struct SimplifyStats {
 TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyOptions& options,
                       SimplifyStats* stats = nullptr);
 
+// simplifyTile(grid, buildGridMesh(grid), options, stats), the same output
+// bytes, without building the grid mesh when the bulk stage can start from
+// the grid itself (no nodata, evenly spaced centres): about 30 bytes per
+// pixel less memory and one pass less over the pixels.
+TileMesh simplifyGrid(const HeightGrid& grid, const SimplifyOptions& options, SimplifyStats* stats = nullptr);
+
 struct VerticalError {
   double rmse = 0;      // metres
   double max = 0;       // metres
