@@ -316,7 +316,7 @@ int main(int argc, char** argv) {
     std::snprintf(label, sizeof label, "greedy ratio %.3g", ratio);
     if (wanted("greedyratio"))
       rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) {
-        return greedy(g, m, 0, int64_t(std::llround(ratio * double(m.triangles.size()))));
+        return greedy(g, m, 1e-6, int64_t(std::llround(ratio * double(m.triangles.size()))));
       }));
   }
 
