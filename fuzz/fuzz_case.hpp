@@ -448,6 +448,8 @@ class Runner {
       SimplifyOptions o = c_.simplify;
       mesh = simplifyTile(t.grid, std::move(mesh), o);
       if (std::string f = checkMesh(mesh, t.grid, "simplifyTile " + tn); !f.empty()) return f;
+      // The pipeline's entry point, which builds no grid mesh where it can.
+      if (!(simplifyGrid(t.grid, o) == mesh)) return "simplifyGrid " + tn + ": differs from simplifyTile of the grid mesh";
       if (c_.mode == Mode::kMaxError) {
         const Rect all{t.grid.xs.front() - 1, t.grid.ys.back() - 1, t.grid.xs.back() + 1, t.grid.ys.front() + 1};
         if (std::string f = checkError(mesh, t.grid, all, "simplifyTile " + tn); !f.empty()) return f;

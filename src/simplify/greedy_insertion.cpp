@@ -16,7 +16,7 @@
 //   boundary vertices. Either way the window's border lines stay straight.
 //   (The RTIN start for every window cost the town's 528 x 528 windows
 //   about 7 k start triangles in the power-of-two strips of the right and
-//   bottom borders, whose vertices the heap then had to remove again.);
+//   bottom borders, whose vertices the heap then had to remove again);
 // - every predicate (orientation, in-circle, which pixels a triangle
 //   covers) is exact integer arithmetic on the (column, row) lattice, so no
 //   triangle can degenerate or flip and a pixel on an edge is split onto

@@ -2,10 +2,11 @@
 // per pass", III.C), done from the other end: instead of contracting the
 // full grid mesh, start from the coarsest conforming triangulation of the
 // window (two triangles over its corners; with nodata, two triangles per
-// power-of-two block and the grid mesh's own cells next to nodata) and insert, one at a time, the pixel centre farthest from
-// the surface (Garland & Heckbert 1995, "Fast polygonal approximation of
-// terrains and height fields"; as in hmm and delatin), keeping the
-// triangulation Delaunay in the pixel lattice. Flat ground and flat roofs
+// power-of-two block and the grid mesh's own cells next to nodata) and
+// insert, one at a time, the pixel centre farthest from the surface
+// (Garland & Heckbert 1995, "Fast polygonal approximation of terrains and
+// height fields"; as in hmm and delatin), keeping the triangulation
+// Delaunay in the pixel lattice. Flat ground and flat roofs
 // never get a vertex they do not need, so the cost is a few scans of each
 // pixel instead of a collapse per grid vertex. The exact QEM heap of
 // simplify_tile.cpp then continues from this mesh.
