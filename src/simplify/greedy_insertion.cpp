@@ -82,7 +82,7 @@ struct Entry {
 class GreedyInserter {
  public:
   GreedyInserter(const HeightGrid& g, const GreedyInsertionOptions& o) : g_(g), o_(o), w_(g.width), h_(g.height) {}
-  // gridMesh null: the grid has no nodata and its grid mesh is not built.
+  // gridMesh null: the grid mesh of g is not built, it is read from the grid.
   bool run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertionStats* stats, std::vector<uint32_t>* kept);
 
  private:
@@ -296,12 +296,10 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
 // corners when every pixel is valid, else the coarsest RTIN. Its vertices as
 // grid mesh vertices in `kept`.
 bool GreedyInserter::startTriangulation(const TileMesh* gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const {
-  if (!gridMesh) {
-    for (float z : g_.z)
-      if (std::isnan(z)) return false;
-  }
-  if (!gridMesh || (gridMesh->positions.size() == g_.z.size() &&
-                    gridMesh->triangles.size() == 2 * std::size_t(w_ - 1) * (h_ - 1))) {
+  const bool noNodata = gridMesh ? gridMesh->positions.size() == g_.z.size() &&
+                                       gridMesh->triangles.size() == 2 * std::size_t(w_ - 1) * (h_ - 1)
+                                 : std::none_of(g_.z.begin(), g_.z.end(), [](float z) { return std::isnan(z); });
+  if (noNodata) {
     // No nodata: grid vertex = pixel, which the positions must show.
     for (int j = 0; gridMesh && j < h_; ++j)
       for (int i = 0; i < w_; ++i) {
@@ -319,7 +317,8 @@ bool GreedyInserter::startTriangulation(const TileMesh* gridMesh, TileMesh* coar
   }
   PredecimateOptions po;
   po.bound = INFINITY;
-  return predecimateGridMesh(g_, *gridMesh, coarse, po, nullptr, kept);
+  return gridMesh ? predecimateGridMesh(g_, *gridMesh, coarse, po, nullptr, kept)
+                  : predecimateGrid(g_, coarse, po, nullptr, kept);
 }
 
 bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertionStats* stats,

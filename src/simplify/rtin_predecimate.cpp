@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/triangle_raster.hpp"
 
 namespace landmesh {
@@ -59,7 +60,9 @@ class Rtin {
  public:
   Rtin(const HeightGrid& g, const PredecimateOptions& o) : g_(g), o_(o), w_(g.width), h_(g.height) {}
 
-  bool run(const TileMesh& mesh, TileMesh* result, PredecimateStats* stats, std::vector<uint32_t>* kept);
+  // mesh null: the grid mesh of g is not built; its triangles and vertices
+  // are read from the grid.
+  bool run(const TileMesh* mesh, TileMesh* result, PredecimateStats* stats, std::vector<uint32_t>* kept);
 
  private:
   std::size_t pix(int i, int j) const { return static_cast<std::size_t>(j) * w_ + i; }
@@ -203,7 +206,7 @@ void Rtin::emit(const LTri& t, std::vector<Tri>& out) const {
   out.push_back({{a, b, c}});
 }
 
-bool Rtin::run(const TileMesh& mesh, TileMesh* result, PredecimateStats* stats, std::vector<uint32_t>* kept) {
+bool Rtin::run(const TileMesh* mesh, TileMesh* result, PredecimateStats* stats, std::vector<uint32_t>* kept) {
   if (w_ < 3 || h_ < 3 || w_ > 65535 || h_ > 65535 || o_.maxBlock < 2) return false;
   if (int(g_.xs.size()) != w_ || int(g_.ys.size()) != h_ || g_.z.size() != std::size_t(w_) * h_) return false;
   // The mesh must be the grid mesh: one vertex per valid pixel, row-major.
@@ -217,16 +220,19 @@ bool Rtin::run(const TileMesh& mesh, TileMesh* result, PredecimateStats* stats, 
       if (std::isnan(z)) {
         ++rowInvalid;
       } else {
-        if (n >= mesh.positions.size()) return false;
-        const Vec3& p = mesh.positions[n];
-        if (p.x != g_.xs[i] || p.y != g_.ys[j] || p.z != double(z)) return false;
+        if (mesh) {
+          if (n >= mesh->positions.size()) return false;
+          const Vec3& p = mesh->positions[n];
+          if (p.x != g_.xs[i] || p.y != g_.ys[j] || p.z != double(z)) return false;
+        }
         vertexOf_[pix(i, j)] = n++;
       }
       invalidSum_[std::size_t(j + 1) * (w_ + 1) + i + 1] = invalidSum_[std::size_t(j) * (w_ + 1) + i + 1] + rowInvalid;
     }
   }
-  if (n != mesh.positions.size()) return false;
-  useColor_ = mesh.hasColors() && g_.hasColors() && o_.colorTolerance > 0;
+  if (mesh && n != mesh->positions.size()) return false;
+  // (buildGridMesh copies the grid's colours.)
+  useColor_ = (!mesh || mesh->hasColors()) && g_.hasColors() && o_.colorTolerance > 0;
 
   // 1. Blocks; every block corner (and every corner of a nodata cell) forced.
   needed_.assign(g_.z.size(), 0);
@@ -280,19 +286,47 @@ bool Rtin::run(const TileMesh& mesh, TileMesh* result, PredecimateStats* stats, 
     emit(t[0], tris);
     emit(t[1], tris);
   }
-  if (stats_.rawCells > 0) {
+  if (stats_.rawCells > 0 && mesh) {
     std::vector<int> colOf(n), rowOf(n);
     for (int j = 0; j < h_; ++j)
       for (int i = 0; i < w_; ++i)
         if (vertexOf_[pix(i, j)] != kNone) colOf[vertexOf_[pix(i, j)]] = i, rowOf[vertexOf_[pix(i, j)]] = j;
-    for (const Tri& t : mesh.triangles) {
+    for (const Tri& t : mesh->triangles) {
       const int ci = std::min({colOf[t.v[0]], colOf[t.v[1]], colOf[t.v[2]]});
       const int cj = std::min({rowOf[t.v[0]], rowOf[t.v[1]], rowOf[t.v[2]]});
       if (ci < w_ - 1 && cj < h_ - 1 && rawCell_[std::size_t(cj) * (w_ - 1) + ci]) tris.push_back(t);
     }
+  } else if (stats_.rawCells > 0) {  // the same triangles, from the grid
+    const uint32_t w = uint32_t(w_);
+    forEachGridTriangle(g_, [&](const Tri& t, const std::array<uint32_t, 3>& p) {
+      const int ci = int(std::min({p[0] % w, p[1] % w, p[2] % w}));
+      const int cj = int(std::min({p[0] / w, p[1] / w, p[2] / w}));
+      if (ci < w_ - 1 && cj < h_ - 1 && rawCell_[std::size_t(cj) * (w_ - 1) + ci]) tris.push_back(t);
+    });
   }
   // 5. Keep the used vertices, in their order.
-  *result = keepUsedVertices(mesh, std::move(tris), kept);
+  if (mesh) {
+    *result = keepUsedVertices(*mesh, std::move(tris), kept);
+  } else {  // as keepUsedVertices of the grid mesh would
+    constexpr uint32_t kUnused = kNone;
+    std::vector<uint32_t> index(n, kUnused);
+    for (const Tri& t : tris)
+      for (uint32_t v : t.v) index[v] = 0;
+    TileMesh out;
+    if (kept) kept->clear();
+    for (std::size_t k = 0; k < g_.z.size(); ++k) {
+      const uint32_t v = vertexOf_[k];
+      if (v == kNone || index[v] == kUnused) continue;
+      if (kept) kept->push_back(v);
+      index[v] = uint32_t(out.positions.size());
+      out.positions.push_back({g_.xs[k % std::size_t(w_)], g_.ys[k / std::size_t(w_)], double(g_.z[k])});
+      if (g_.hasColors()) out.colors.push_back(g_.colors[k]);
+    }
+    for (Tri& t : tris)
+      for (uint32_t& v : t.v) v = index[v];
+    out.triangles = std::move(tris);
+    *result = std::move(out);
+  }
   if (stats) *stats = stats_;
   return true;
 }
@@ -303,7 +337,13 @@ bool predecimateGridMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileM
                          const PredecimateOptions& options, PredecimateStats* stats,
                          std::vector<uint32_t>* kept) {
   Rtin r(grid, options);
-  return r.run(gridMesh, out, stats, kept);
+  return r.run(&gridMesh, out, stats, kept);
+}
+
+bool predecimateGrid(const HeightGrid& grid, TileMesh* out, const PredecimateOptions& options,
+                     PredecimateStats* stats, std::vector<uint32_t>* kept) {
+  Rtin r(grid, options);
+  return r.run(nullptr, out, stats, kept);
 }
 
 }  // namespace landmesh

@@ -34,6 +34,7 @@
 #include "landmesh/simplify/simplify_tile.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <ctime>
@@ -1084,22 +1085,27 @@ TileMesh Simplifier::compactResult() {
 TileMesh Simplifier::run(SimplifyStats* stats) {
   const bool bulkStage = opt_.method == SimplifyMethod::kImproved && opt_.predecimate &&
                          int64_t(grid_.width) * grid_.height >= opt_.predecimateMinPixels;
-  if (fromGrid_ && (!bulkStage || grid_.width < 3 || grid_.height < 3 ||
-                    std::any_of(grid_.z.begin(), grid_.z.end(), [](float z) { return std::isnan(z); }))) {
+  // From the grid: the grid mesh's triangle count and its first triangle's
+  // first height, without the mesh.
+  int64_t gridTriangles = 0, gridVertices = 0;
+  double firstZ = 0;
+  if (fromGrid_ && bulkStage && grid_.width >= 3 && grid_.height >= 3) {
+    forEachGridTriangle(grid_, [&](const Tri&, const std::array<uint32_t, 3>& p) {
+      if (gridTriangles++ == 0) firstZ = double(grid_.z[p[0]]);
+    });
+    gridVertices = std::count_if(grid_.z.begin(), grid_.z.end(), [](float z) { return !std::isnan(z); });
+  }
+  if (fromGrid_ && gridTriangles == 0) {
     mesh_ = buildGridMesh(grid_);
     fromGrid_ = false;
   }
-  // Without nodata the grid mesh has two triangles per cell, and its first
-  // triangle starts at the north-west pixel.
-  stats_.trianglesIn = fromGrid_ ? 2 * int64_t(grid_.width - 1) * (grid_.height - 1)
-                                 : static_cast<int64_t>(mesh_.triangles.size());
+  stats_.trianglesIn = fromGrid_ ? gridTriangles : static_cast<int64_t>(mesh_.triangles.size());
   if (!fromGrid_ && (mesh_.triangles.empty() || grid_.width < 2 || grid_.height < 2)) {
     stats_.trianglesOut = stats_.trianglesIn;
     if (stats) *stats = stats_;
     return std::move(mesh_);
   }
-  origin_ = {grid_.xs.front(), grid_.ys.back(),
-             fromGrid_ ? double(grid_.z[0]) : mesh_.positions[mesh_.triangles[0].v[0]].z};
+  origin_ = {grid_.xs.front(), grid_.ys.back(), fromGrid_ ? firstZ : mesh_.positions[mesh_.triangles[0].v[0]].z};
   useColor_ = (fromGrid_ ? grid_.hasColors() : mesh_.hasColors()) && opt_.colorWeight > 0 &&
               opt_.method == SimplifyMethod::kImproved;
   colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
@@ -1131,7 +1137,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
       if (po.bound > 0 && greedyInsertionFromGrid(grid_, &coarse, gio, nullptr, &kept) &&
           static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
         mesh_ = std::move(coarse);
-        owner = ownersOf(grid_.z.size(), kept);
+        owner = ownersOf(std::size_t(gridVertices), kept);
         stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
       } else {
         mesh_ = buildGridMesh(grid_);

@@ -41,6 +41,16 @@ TEST(SimplifyRtinPredecimate, ConformingBoundedSameFootprint) {
         EXPECT_LT(out.triangles.size(), in.triangles.size());
         ASSERT_EQ(kept.size(), out.positions.size());
         for (std::size_t v = 0; v < kept.size(); ++v) EXPECT_TRUE(in.positions[kept[v]] == out.positions[v]);
+        // Without the grid mesh: the same bytes, with colour and without.
+        for (double colorTolerance : {0.0, 0.1}) {
+          o.colorTolerance = colorTolerance;
+          TileMesh viaMesh, viaGrid;
+          std::vector<uint32_t> keptMesh, keptGrid;
+          ASSERT_TRUE(predecimateGridMesh(g, in, &viaMesh, o, nullptr, &keptMesh));
+          ASSERT_TRUE(predecimateGrid(g, &viaGrid, o, nullptr, &keptGrid));
+          EXPECT_TRUE(viaGrid == viaMesh);
+          EXPECT_EQ(keptGrid, keptMesh);
+        }
       }
 }
 

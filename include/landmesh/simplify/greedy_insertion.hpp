@@ -61,9 +61,8 @@ bool greedyInsertionMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileM
                          const GreedyInsertionOptions& options, GreedyInsertionStats* stats = nullptr,
                          std::vector<uint32_t>* kept = nullptr);
 
-// The same as greedyInsertionMesh(grid, buildGridMesh(grid), ...) (the same
-// output bytes) for a grid without nodata, without building the grid mesh
-// (about 30 bytes per pixel less); false as well when the grid has nodata.
+// greedyInsertionMesh(grid, buildGridMesh(grid), ...), the same output
+// bytes, without building the grid mesh (about 30 bytes per pixel less).
 bool greedyInsertionFromGrid(const HeightGrid& grid, TileMesh* out, const GreedyInsertionOptions& options,
                              GreedyInsertionStats* stats = nullptr, std::vector<uint32_t>* kept = nullptr);
 

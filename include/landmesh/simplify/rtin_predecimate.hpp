@@ -57,4 +57,9 @@ bool predecimateGridMesh(const HeightGrid& grid, const TileMesh& gridMesh, TileM
                          const PredecimateOptions& options, PredecimateStats* stats = nullptr,
                          std::vector<uint32_t>* kept = nullptr);
 
+// predecimateGridMesh(grid, buildGridMesh(grid), ...), the same output
+// bytes, without building the grid mesh.
+bool predecimateGrid(const HeightGrid& grid, TileMesh* out, const PredecimateOptions& options,
+                     PredecimateStats* stats = nullptr, std::vector<uint32_t>* kept = nullptr);
+
 }  // namespace landmesh

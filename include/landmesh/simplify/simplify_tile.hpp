@@ -117,8 +117,8 @@ TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyO
 
 // simplifyTile(grid, buildGridMesh(grid), options, stats), the same output
 // bytes, without building the grid mesh when the bulk stage can start from
-// the grid itself (no nodata, evenly spaced centres): about 30 bytes per
-// pixel less memory and one pass less over the pixels.
+// the grid itself (greedy insertion: evenly spaced centres, windows of at
+// least predecimateMinPixels): about 30 bytes per pixel less memory.
 TileMesh simplifyGrid(const HeightGrid& grid, const SimplifyOptions& options, SimplifyStats* stats = nullptr);
 
 struct VerticalError {
