@@ -307,25 +307,19 @@ bool Rtin::run(const TileMesh* mesh, TileMesh* result, PredecimateStats* stats, 
   // 5. Keep the used vertices, in their order.
   if (mesh) {
     *result = keepUsedVertices(*mesh, std::move(tris), kept);
-  } else {  // as keepUsedVertices of the grid mesh would
-    constexpr uint32_t kUnused = kNone;
-    std::vector<uint32_t> index(n, kUnused);
-    for (const Tri& t : tris)
-      for (uint32_t v : t.v) index[v] = 0;
-    TileMesh out;
-    if (kept) kept->clear();
-    for (std::size_t k = 0; k < g_.z.size(); ++k) {
-      const uint32_t v = vertexOf_[k];
-      if (v == kNone || index[v] == kUnused) continue;
-      if (kept) kept->push_back(v);
-      index[v] = uint32_t(out.positions.size());
-      out.positions.push_back({g_.xs[k % std::size_t(w_)], g_.ys[k / std::size_t(w_)], double(g_.z[k])});
-      if (g_.hasColors()) out.colors.push_back(g_.colors[k]);
-    }
-    for (Tri& t : tris)
-      for (uint32_t& v : t.v) v = index[v];
-    out.triangles = std::move(tris);
-    *result = std::move(out);
+  } else {  // the grid mesh's vertex v is the v-th valid pixel
+    std::vector<uint32_t> pixelOf(n);
+    for (std::size_t k = 0; k < g_.z.size(); ++k)
+      if (vertexOf_[k] != kNone) pixelOf[vertexOf_[k]] = uint32_t(k);
+    const std::size_t w = std::size_t(w_);
+    *result = keepUsedVerticesOf(
+        n, std::move(tris),
+        [&](uint32_t v, TileMesh& out) {
+          const std::size_t k = pixelOf[v];
+          out.positions.push_back({g_.xs[k % w], g_.ys[k / w], double(g_.z[k])});
+          if (g_.hasColors()) out.colors.push_back(g_.colors[k]);
+        },
+        kept);
   }
   if (stats) *stats = stats_;
   return true;

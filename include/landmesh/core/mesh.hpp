@@ -54,25 +54,24 @@ struct Rect {
   friend bool operator==(const Rect&, const Rect&) = default;
 };
 
-// Twice the signed area of triangle (a, b, c) projected on the x-y plane;
-// positive when counter-clockwise seen from above.
-// The mesh made of `triangles` (indices into `mesh`) and the vertices they
-// use, in their original order, with their colours; kept (when non-null)
-// gets each new vertex's index in `mesh`.
-inline TileMesh keepUsedVertices(const TileMesh& mesh, std::vector<Tri> triangles,
-                                 std::vector<uint32_t>* kept = nullptr) {
+// The mesh made of `triangles` (indices into a mesh of vertexCount
+// vertices) and the vertices they use, in their original order;
+// append(v, out) appends vertex v's position (and colour) to `out`. kept
+// (when non-null) gets each new vertex's original index.
+template <class Append>
+TileMesh keepUsedVerticesOf(std::size_t vertexCount, std::vector<Tri> triangles, Append&& append,
+                            std::vector<uint32_t>* kept = nullptr) {
   constexpr uint32_t kUnused = 0xffffffffu;
-  std::vector<uint32_t> index(mesh.positions.size(), kUnused);
+  std::vector<uint32_t> index(vertexCount, kUnused);
   for (const Tri& t : triangles)
     for (uint32_t v : t.v) index[v] = 0;
   TileMesh out;
   if (kept) kept->clear();
-  for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
+  for (uint32_t v = 0; v < vertexCount; ++v) {
     if (index[v] == kUnused) continue;
     if (kept) kept->push_back(v);
     index[v] = static_cast<uint32_t>(out.positions.size());
-    out.positions.push_back(mesh.positions[v]);
-    if (mesh.hasColors()) out.colors.push_back(mesh.colors[v]);
+    append(v, out);
   }
   for (Tri& t : triangles)
     for (uint32_t& v : t.v) v = index[v];
@@ -80,6 +79,20 @@ inline TileMesh keepUsedVertices(const TileMesh& mesh, std::vector<Tri> triangle
   return out;
 }
 
+// The same with the vertices (and colours) of `mesh`.
+inline TileMesh keepUsedVertices(const TileMesh& mesh, std::vector<Tri> triangles,
+                                 std::vector<uint32_t>* kept = nullptr) {
+  return keepUsedVerticesOf(
+      mesh.positions.size(), std::move(triangles),
+      [&](uint32_t v, TileMesh& out) {
+        out.positions.push_back(mesh.positions[v]);
+        if (mesh.hasColors()) out.colors.push_back(mesh.colors[v]);
+      },
+      kept);
+}
+
+// Twice the signed area of triangle (a, b, c) projected on the x-y plane;
+// positive when counter-clockwise seen from above.
 inline double orient2d(const Vec3& a, const Vec3& b, const Vec3& c) {
   return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
 }
