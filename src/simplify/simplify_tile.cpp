@@ -1131,27 +1131,24 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     gio.bound = po.bound;
     gio.minTriangles = targetTriangles_;
     // Greedy insertion where the lattice is even (always at sampling 1), the
-    // RTIN where it is not (a clipped last block when sampling). From the
-    // grid itself when it can, else (or when that fails) from the grid mesh.
-    if (fromGrid_) {
-      if (po.bound > 0 && greedyInsertionFromGrid(grid_, &coarse, gio, nullptr, &kept) &&
-          static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
-        mesh_ = std::move(coarse);
-        owner = ownersOf(std::size_t(gridVertices), kept);
-        stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
-      } else {
-        mesh_ = buildGridMesh(grid_);
-        fromGrid_ = false;
-      }
+    // RTIN where it is not (a clipped last block when sampling); both read
+    // the grid mesh from the grid when it was not built.
+    bool made = false;
+    if (po.bound > 0) {
+      made = fromGrid_ ? greedyInsertionFromGrid(grid_, &coarse, gio, nullptr, &kept)
+                       : greedyInsertionMesh(grid_, mesh_, &coarse, gio, nullptr, &kept);
+      if (!made)
+        made = fromGrid_ ? predecimateGrid(grid_, &coarse, po, nullptr, &kept)
+                         : predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept);
     }
-    if (!fromGrid_ && po.bound > 0 &&
-        (greedyInsertionMesh(grid_, mesh_, &coarse, gio, nullptr, &kept) ||
-         predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept)) &&
-        static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
-      gridMesh = std::move(mesh_);
+    if (made && static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
+      if (!fromGrid_) gridMesh = std::move(mesh_);
       mesh_ = std::move(coarse);
-      owner = ownersOf(gridMesh.positions.size(), kept);
+      owner = ownersOf(fromGrid_ ? std::size_t(gridVertices) : gridMesh.positions.size(), kept);
       stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
+    } else if (fromGrid_) {  // the heap works on the grid mesh itself
+      mesh_ = buildGridMesh(grid_);
+      fromGrid_ = false;
     }
   }
   lap(&stats_.predecimateSeconds);

@@ -116,9 +116,11 @@ TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyO
                       SimplifyStats* stats = nullptr);
 
 // simplifyTile(grid, buildGridMesh(grid), options, stats), the same output
-// bytes, without building the grid mesh when the bulk stage can start from
-// the grid itself (greedy insertion: evenly spaced centres, windows of at
-// least predecimateMinPixels): about 30 bytes per pixel less memory.
+// bytes, without building the grid mesh wherever the bulk stage runs (it
+// reads the grid mesh from the grid): about 30 bytes per pixel less memory.
+// The mesh is built where the heap must start from it: windows under
+// predecimateMinPixels, the plain heap, a bulk stage with fewer triangles
+// than the ratio target.
 TileMesh simplifyGrid(const HeightGrid& grid, const SimplifyOptions& options, SimplifyStats* stats = nullptr);
 
 struct VerticalError {
