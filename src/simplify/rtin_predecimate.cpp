@@ -286,17 +286,7 @@ bool Rtin::run(const TileMesh* mesh, TileMesh* result, PredecimateStats* stats, 
     emit(t[0], tris);
     emit(t[1], tris);
   }
-  if (stats_.rawCells > 0 && mesh) {
-    std::vector<int> colOf(n), rowOf(n);
-    for (int j = 0; j < h_; ++j)
-      for (int i = 0; i < w_; ++i)
-        if (vertexOf_[pix(i, j)] != kNone) colOf[vertexOf_[pix(i, j)]] = i, rowOf[vertexOf_[pix(i, j)]] = j;
-    for (const Tri& t : mesh->triangles) {
-      const int ci = std::min({colOf[t.v[0]], colOf[t.v[1]], colOf[t.v[2]]});
-      const int cj = std::min({rowOf[t.v[0]], rowOf[t.v[1]], rowOf[t.v[2]]});
-      if (ci < w_ - 1 && cj < h_ - 1 && rawCell_[std::size_t(cj) * (w_ - 1) + ci]) tris.push_back(t);
-    }
-  } else if (stats_.rawCells > 0) {  // the same triangles, from the grid
+  if (stats_.rawCells > 0) {  // the grid mesh's triangles in those cells
     const uint32_t w = uint32_t(w_);
     forEachGridTriangle(g_, [&](const Tri& t, const std::array<uint32_t, 3>& p) {
       const int ci = int(std::min({p[0] % w, p[1] % w, p[2] % w}));
