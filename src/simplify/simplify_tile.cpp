@@ -247,6 +247,7 @@ class Simplifier {
   struct TriError { double max = -1; };  // < 0: unknown
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
+  void refitHeights(int passes);
   bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
   TileMesh compactResult();
 
@@ -289,6 +290,7 @@ class Simplifier {
   // Scratch (no allocation per collapse once grown).
   std::vector<uint32_t> ringA_, ringB_, ringC_, ringU_, listScratch_;
   std::vector<std::pair<double, uint32_t>> targets_;
+  std::vector<std::pair<double, double>> refitScratch_;
 };
 
 // Per-vertex quadrics and colour moments from the planes of `source`'s
@@ -1054,6 +1056,65 @@ int64_t Simplifier::flipPass() {
   return flips;
 }
 
+// Gauss-Seidel on the least-squares heights: for an interior vertex v the
+// mesh over its fan is z_mesh + dz * lambda_v (lambda_v the hat function of
+// v: 1 at v, 0 at the fan's outline), so the squared error of the fan's
+// pixels is smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
+// step never raises the total (the objective is convex and the step is its
+// exact minimum along v's height) unless the clamp below shortens it;
+// vertices are visited in index order (deterministic). A pixel on an edge
+// of the fan counts for both triangles.
+void Simplifier::refitHeights(int passes) {
+  const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
+  std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
+  for (int pass = 0; pass < passes; ++pass) {
+    for (uint32_t v = 0; v < n; ++v) {
+      if (kind_[v] != kFree) continue;
+      double sumLL = 0, sumLR = 0, worst = 0;
+      fan.clear();
+      for (uint32_t t : vt_.of(v)) {
+        const Tri& tr = mesh_.triangles[t];
+        Vec3 q[3], hat[3];
+        for (int k = 0; k < 3; ++k) {
+          q[k] = mesh_.positions[tr.v[k]];
+          hat[k] = {q[k].x, q[k].y, tr.v[k] == v ? 1.0 : 0.0};
+        }
+        const TrianglePlane plane = planeOf(q[0], q[1], q[2]);
+        const TrianglePlane lambda = planeOf(hat[0], hat[1], hat[2]);
+        forEachPixelRowInTriangle(grid_, frame_, q[0], q[1], q[2], [&](int row, int colLo, int colHi) {
+          const double y = grid_.ys[row];
+          const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
+          for (int col = colLo; col <= colHi; ++col) {
+            const float z = zr[col];
+            if (std::isnan(z)) continue;
+            const double x = grid_.xs[col];
+            const double l = lambda.at(x, y), r = double(z) - plane.at(x, y);
+            sumLL += l * l;
+            sumLR += l * r;
+            worst = std::max(worst, std::fabs(r));
+            fan.push_back({r, l});
+          }
+          return true;
+        });
+      }
+      if (!(sumLL > 1e-12)) continue;
+      double dz = sumLR / sumLL;
+      // Clamped so that no pixel of the fan ends further from the surface
+      // than growth times the fan's worst pixel before the step:
+      // |r - dz l| <= growth * worst (the interval holds dz = 0).
+      const double cap = opt_.ratioRefitMaxGrowth * worst;
+      double lo = -kInf, hi = kInf;
+      for (const auto& [r, l] : fan) {
+        if (l <= 1e-9) continue;
+        lo = std::max(lo, (r - cap) / l);
+        hi = std::min(hi, (r + cap) / l);
+      }
+      dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
+      mesh_.positions[v].z += dz;
+    }
+  }
+}
+
 TileMesh Simplifier::compactResult() {
   TileMesh out;
   const std::size_t n = mesh_.positions.size();
@@ -1244,6 +1305,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
       if (double(before - aliveTriangles_) < opt_.flipMinGain * double(before)) break;
     }
   }
+  if (ratioMode && opt_.method == SimplifyMethod::kImproved) refitHeights(opt_.ratioRefitPasses);
   TileMesh out = compactResult();
   lap(&stats_.setupSeconds);
   stats_.trianglesOut = static_cast<int64_t>(out.triangles.size());
