@@ -65,7 +65,9 @@ enum Kind : uint8_t {
   kFree,     // interior vertex: may be removed onto any neighbour, or moved
   kBorderX,  // on the west or east window border: may be removed onto a border neighbour with the same x
   kBorderY,  // on the north or south window border: same with y
-  kLocked,   // corner, hole boundary, non-manifold, unreferenced: never removed, never moved
+  kHoleLine, // on a hole outline (away from the window border): may be removed onto an outline
+             // neighbour when it lies on the straight segment between its two outline neighbours
+  kLocked,   // corner, other boundary vertices, non-manifold, unreferenced: never removed, never moved
   kDead,     // removed by a collapse
 };
 
@@ -229,6 +231,7 @@ class Simplifier {
   int sharedTriangles(uint32_t a, uint32_t b) const;
   bool linkConditionHolds(uint32_t a, uint32_t b);
   bool mayRemoveOnto(uint32_t r, uint32_t k, int shared) const;
+  bool onStraightOutline(uint32_t r, uint32_t k) const;
   template <class F>
   bool forEachNewTriangle(const Plan& p, F&& f) const;
   bool fanStaysValid(const Plan& p) const;
@@ -385,7 +388,9 @@ std::vector<uint32_t> Simplifier::ownersOf(std::size_t gridVertices, const std::
 
 // Interior vertices (closed fan) are free; a boundary vertex may slide along
 // the window border only if its two boundary edges both lie on that border
-// line and it is not a corner; every other vertex is locked.
+// line and it is not a corner; a manifold boundary vertex off the border
+// lines is on a hole outline (kHoleLine: mayRemoveOnto decides, from the
+// outline as it is then); every other vertex is locked.
 void Simplifier::classifyVertices() {
   const std::size_t n = mesh_.positions.size();
   kind_.assign(n, kLocked);
@@ -419,6 +424,7 @@ void Simplifier::classifyVertices() {
     const Vec3& po = mesh_.positions[outEnd];
     const Vec3& pi = mesh_.positions[inEnd];
     const bool onX = p.x == xw || p.x == xe, onY = p.y == yn || p.y == ys;
+    if (!onX && !onY) { kind_[v] = kHoleLine; continue; }
     if (onX && onY) continue;  // corner
     if (onX && po.x == p.x && pi.x == p.x) kind_[v] = kBorderX;
     if (onY && po.y == p.y && pi.y == p.y) kind_[v] = kBorderY;
@@ -530,8 +536,48 @@ bool Simplifier::mayRemoveOnto(uint32_t r, uint32_t k, int shared) const {
     case kBorderY:
       return shared == 1 && (kind_[k] == kBorderY || kind_[k] == kLocked) &&
              mesh_.positions[k].y == mesh_.positions[r].y;
+    case kHoleLine: return shared == 1 && onStraightOutline(r, k);
     default: return false;
   }
+}
+
+// Hole outline vertex r, outline edge (r, k): is r on the straight segment
+// from its other outline neighbour j to k? Then removing r onto k replaces
+// the outline edges (j, r), (r, k) by (j, k) over the same segment: the
+// footprint and the covered pixel centres stay exactly the same. Decided on
+// the pixel lattice (every outline vertex stands on its pixel centre:
+// outline vertices are only ever removed, never moved), so exact.
+bool Simplifier::onStraightOutline(uint32_t r, uint32_t k) const {
+  // r's fan is an open chain: its ends are the vertex after r on the
+  // boundary edge leaving r and the one before r on the edge entering r.
+  uint32_t outEnd = kNone, inEnd = kNone;
+  int ends = 0;
+  const auto tris = vt_.of(r);
+  auto corner = [&](uint32_t t, int offset) {
+    const Tri& tr = mesh_.triangles[t];
+    const int i = tr.v[0] == r ? 0 : (tr.v[1] == r ? 1 : 2);
+    return tr.v[(i + offset) % 3];
+  };
+  for (uint32_t t : tris) {
+    const uint32_t next = corner(t, 1), prev = corner(t, 2);
+    bool nextIsPrev = false, prevIsNext = false;
+    for (uint32_t u : tris) {
+      nextIsPrev |= corner(u, 2) == next;
+      prevIsNext |= corner(u, 1) == prev;
+    }
+    if (!nextIsPrev) outEnd = next, ++ends;
+    if (!prevIsNext) inEnd = prev, ++ends;
+  }
+  if (ends != 2 || outEnd == kNone || inEnd == kNone || outEnd == inEnd) return false;
+  const uint32_t j = k == outEnd ? inEnd : (k == inEnd ? outEnd : kNone);
+  if (j == kNone) return false;
+  const uint32_t pj = ownPixel_[j], pr = ownPixel_[r], pk = ownPixel_[k];
+  if (pj == kNone || pr == kNone || pk == kNone) return false;
+  const int64_t w = grid_.width;
+  const int64_t jx = pj % w, jy = pj / w, rx = pr % w, ry = pr / w, kx = pk % w, ky = pk / w;
+  const int64_t cross = (rx - jx) * (ky - jy) - (ry - jy) * (kx - jx);
+  const int64_t dot = (rx - jx) * (kx - rx) + (ry - jy) * (ky - ry);
+  return cross == 0 && dot > 0;
 }
 
 // Calls f(a, b, c) for every triangle the plan changes, as it would be after
