@@ -64,6 +64,33 @@ TEST(SimplifyTile, SingleSpikeSurvivesTightMaxError) {
   EXPECT_EQ(loose.triangles.size(), 2u);
 }
 
+TEST(SimplifyTile, StraightHoleOutlinesSimplifyAndKeepTheFootprint) {
+  // A tilted plane with a 10 x 6 pixel nodata rectangle: the hole's outline
+  // runs through the valid pixel centres around it (straight sides, one
+  // diagonal edge cutting each corner). Its vertices on straight sides go;
+  // its eight corners stay, and the covered pixel centres do not change.
+  const HeightGrid g = makeGrid(40, 30, 0.5, [](int i, int j) {
+    if (i >= 15 && i < 25 && j >= 12 && j < 18) return NAN;
+    return float(0.25 * i - 0.125 * j + 7.0);
+  });
+  const TileMesh in = buildGridMesh(g);
+  for (bool slide : {true, false}) {
+    SCOPED_TRACE(slide ? "borders slide" : "borders locked");
+    SimplifyOptions o = errorMode(0.01);
+    o.bordersSlide = slide;
+    const TileMesh out = simplifyTile(g, in, o);
+    expectTileInvariants(in, out, g);
+    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.01);
+    int outline = 0;
+    for (const Vec3& p : out.positions) {
+      const double i = p.x / 0.5 - 0.5, j = (30 * 0.5 - p.y) / 0.5 - 0.5;
+      outline += i >= 13.5 && i <= 25.5 && j >= 10.5 && j <= 18.5;
+    }
+    if (slide) EXPECT_EQ(outline, 8) << "straight outline vertices should go, corners stay";
+    else EXPECT_GT(outline, 8) << "with borders locked every boundary vertex stays";
+  }
+}
+
 TEST(SimplifyTile, MeasureVerticalErrorIsExact) {
   const HeightGrid g = makeGrid(5, 5, 1.0, [](int i, int j) { return i == 2 && j == 2 ? 2.0f : 0.0f; });
   const TileMesh in = buildGridMesh(g);
