@@ -28,9 +28,11 @@
 //   maxError/2, maxError; or 5 cm doubling upwards in ratio mode) so that small errors go first
 //   and, in ratio mode, the maximum error at the target is kept low;
 // - window-border vertices only collapse along their border line onto a
-//   neighbour on the same line (so x or y stays bitwise the same), corners,
-//   hole-boundary and non-manifold vertices are locked (hole footprints are
-//   exactly preserved).
+//   neighbour on the same line (so x or y stays bitwise the same); a hole
+//   outline vertex only goes where it lies on the straight segment between
+//   its two outline neighbours (decided on the pixel lattice); corners, the
+//   other boundary vertices and non-manifold vertices are locked (hole
+//   footprints are exactly preserved).
 #include "landmesh/simplify/simplify_tile.hpp"
 
 #include <algorithm>

@@ -48,9 +48,10 @@ struct SimplifyOptions {
   double planarTolerance = 0.15;  // metres
   int minPlanarRegion = 64;       // pixels
   SimplifyMethod method = SimplifyMethod::kImproved;
-  // When false, window-border vertices are locked like hole outlines
-  // instead of sliding along their border line (3D Tiles parents, whose
-  // border is simplified beforehand, see lod/border_lines.hpp).
+  // When false, every mesh boundary vertex is locked: window-border
+  // vertices do not slide along their border line, nor hole-outline
+  // vertices along a straight outline (3D Tiles parents, whose border is
+  // simplified beforehand, see lod/border_lines.hpp).
   bool bordersSlide = true;
   // Bulk stage (kImproved only): before the heap, the grid mesh is replaced
   // by a coarse mesh whose vertical error is at most predecimateFraction *
@@ -123,7 +124,9 @@ struct SimplifyStats {
 // degenerate seen from above; vertices on the window's border lines
 // (x == grid.xs.front()/back(), y == grid.ys.front()/back()) stay on the
 // same line(s) (corners stay put; with !bordersSlide every mesh boundary
-// vertex stays put); nodata holes stay holes. Deterministic:
+// vertex stays put); nodata holes stay holes, with the same outline
+// polygon (a vertex on a hole outline goes only where the outline runs
+// straight through it) and the same covered pixel centres. Deterministic:
 // the same input gives the same output bytes on any thread. Never throws
 // except on allocation failure.
 TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyOptions& options,
