@@ -252,7 +252,7 @@ class Simplifier {
   struct TriError { double max = -1; };  // < 0: unknown
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
-  void refitHeights(int passes);
+  void refitHeights(int passes, double growth);
   bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
   TileMesh compactResult();
 
@@ -1112,7 +1112,7 @@ int64_t Simplifier::flipPass() {
 // exact minimum along v's height) unless the clamp below shortens it;
 // vertices are visited in index order (deterministic). A pixel on an edge
 // of the fan counts for both triangles.
-void Simplifier::refitHeights(int passes) {
+void Simplifier::refitHeights(int passes, double growth) {
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
   std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
   for (int pass = 0; pass < passes; ++pass) {
@@ -1150,12 +1150,13 @@ void Simplifier::refitHeights(int passes) {
       // Clamped so that no pixel of the fan ends further from the surface
       // than growth times the fan's worst pixel before the step:
       // |r - dz l| <= growth * worst (the interval holds dz = 0).
-      const double cap = opt_.ratioRefitMaxGrowth * worst;
+      const double cap = growth * worst;
       double lo = -kInf, hi = kInf;
       for (const auto& [r, l] : fan) {
-        if (l <= 1e-9) continue;
-        lo = std::max(lo, (r - cap) / l);
-        hi = std::min(hi, (r + cap) / l);
+        if (l == 0) continue;  // (l < 0: a centre just outside, taken by the rasteriser's slack)
+        const double b1 = (r - cap) / l, b2 = (r + cap) / l;
+        lo = std::max(lo, std::min(b1, b2));
+        hi = std::min(hi, std::max(b1, b2));
       }
       dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
       mesh_.positions[v].z += dz;
@@ -1353,7 +1354,13 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
       if (double(before - aliveTriangles_) < opt_.flipMinGain * double(before)) break;
     }
   }
-  if (ratioMode && opt_.method == SimplifyMethod::kImproved) refitHeights(opt_.ratioRefitPasses);
+  // Least-squares heights for the kept triangulation: in error mode with a
+  // growth of 1, so that no pixel's error exceeds the worst of its fans
+  // before (the bound holds).
+  if (opt_.method == SimplifyMethod::kImproved) {
+    if (ratioMode) refitHeights(opt_.ratioRefitPasses, opt_.ratioRefitMaxGrowth);
+    else refitHeights(opt_.errorRefitPasses, 1.0);
+  }
   TileMesh out = compactResult();
   lap(&stats_.setupSeconds);
   stats_.trianglesOut = static_cast<int64_t>(out.triangles.size());

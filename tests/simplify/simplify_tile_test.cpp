@@ -235,44 +235,50 @@ TEST(SimplifyTile, ColourEdgeOnFlatGroundSurvives) {
   EXPECT_EQ(noColour.triangles.size(), 2u);
 }
 
-// Ratio mode's least-squares height refit: the same triangles and the same
-// x, y of every vertex as without it, the heights of border and locked
-// vertices unchanged, and a lower (never higher) RMSE; random scenes with
-// and without holes, and the real DSMs where present.
+// The least-squares height refit: the same triangles and the same x, y of
+// every vertex as without it, the heights of border and locked vertices
+// unchanged, and a lower (never higher) RMSE; in error mode the bound still
+// holds. Random scenes with and without holes, and the real DSMs where
+// present.
 void expectRefitOnlyLowersRmse(const HeightGrid& g, const std::string& name) {
-  SCOPED_TRACE(name);
   const TileMesh in = buildGridMesh(g);
-  SimplifyOptions with;
-  with.ratio = 0.01;
-  SimplifyOptions without = with;
-  without.ratioRefitPasses = 0;
-  const TileMesh a = simplifyTile(g, in, with), b = simplifyTile(g, in, without);
-  expectTileInvariants(in, a, g);
-  ASSERT_EQ(a.positions.size(), b.positions.size());
-  EXPECT_TRUE(a.triangles == b.triangles);
-  const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
-  int moved = 0;
-  for (std::size_t v = 0; v < a.positions.size(); ++v) {
-    const Vec3 &p = a.positions[v], &q = b.positions[v];
-    EXPECT_EQ(p.x, q.x);
-    EXPECT_EQ(p.y, q.y);
-    if (p.x == xw || p.x == xe || p.y == yn || p.y == ys) EXPECT_EQ(p.z, q.z) << "a border vertex moved";
-    moved += p.z != q.z;
+  for (bool ratio : {true, false}) {
+    SCOPED_TRACE(name + (ratio ? ", ratio 0.01" : ", max-error 0.2"));
+    SimplifyOptions with;
+    if (ratio) with.ratio = 0.01;
+    else with.maxError = 0.2;
+    SimplifyOptions without = with;
+    without.ratioRefitPasses = 0;
+    without.errorRefitPasses = 0;
+    const TileMesh a = simplifyTile(g, in, with), b = simplifyTile(g, in, without);
+    expectTileInvariants(in, a, g);
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    EXPECT_TRUE(a.triangles == b.triangles);
+    const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
+    int moved = 0;
+    for (std::size_t v = 0; v < a.positions.size(); ++v) {
+      const Vec3 &p = a.positions[v], &q = b.positions[v];
+      EXPECT_EQ(p.x, q.x);
+      EXPECT_EQ(p.y, q.y);
+      if (p.x == xw || p.x == xe || p.y == yn || p.y == ys) EXPECT_EQ(p.z, q.z) << "a border vertex moved";
+      moved += p.z != q.z;
+    }
+    EXPECT_GT(moved, 0);
+    const double ra = measureVerticalError(a, g, windowRect(g)).rmse, rb = measureVerticalError(b, g, windowRect(g)).rmse;
+    EXPECT_LE(ra, rb * 1.001) << "refit raised the RMSE";
+    EXPECT_LT(ra, rb) << "refit changed nothing measurable";
+    if (!ratio) EXPECT_LE(measureVerticalError(a, g, windowRect(g)).max, 0.2);
   }
-  EXPECT_GT(moved, 0);
-  const double ra = measureVerticalError(a, g, windowRect(g)).rmse, rb = measureVerticalError(b, g, windowRect(g)).rmse;
-  EXPECT_LE(ra, rb * 1.001) << "refit raised the RMSE";
-  EXPECT_LT(ra, rb) << "refit changed nothing measurable";
 }
 
-TEST(SimplifyTile, RatioRefitOnlyLowersRmse) {
+TEST(SimplifyTile, HeightRefitOnlyLowersRmse) {
   for (uint32_t seed = 1; seed <= 3; ++seed)
     for (bool holes : {false, true})
       expectRefitOnlyLowersRmse(test::scene(seed, 150 + 20 * seed, 140, holes),
                                 "seed " + std::to_string(seed) + (holes ? " holes" : ""));
 }
 
-TEST(SimplifyTile, RatioRefitOnlyLowersRmseOnRealDsms) {
+TEST(SimplifyTile, HeightRefitOnlyLowersRmseOnRealDsms) {
   LANDMESH_REQUIRE_SHARED(bresse, "ign-bresse-village/dsm_050cm_filled.tif");
   LANDMESH_REQUIRE_SHARED(montpellier, "ign-montpellier-centre/dsm_050cm_holes.tif");
   for (const std::string& dsm : {bresse, montpellier}) {

@@ -86,20 +86,24 @@ struct SimplifyOptions {
   int flipCycles = 6;
   int ratioFlipCycles = 3;
   double flipMinGain = 0.01;
-  // Ratio mode (kImproved only): after the last collapse, Gauss-Seidel
-  // passes over the interior vertices move each one vertically to the
+  // Height refit (kImproved only): after the last collapse, Gauss-Seidel
+  // passes over the interior vertices move each one vertically towards the
   // height that minimises the squared vertical error of the pixels under
-  // its fan (the least-squares height for the kept triangulation; x, y and
+  // its fan (the least-squares heights for the kept triangulation; x, y and
   // the triangles stay, so nothing flips). Border and locked vertices keep
-  // their heights. 0 disables. Not run in error mode, where it could break
-  // the maxError bound. Each step is clamped so that no pixel of the fan
-  // ends more than ratioRefitMaxGrowth times the fan's worst error before
-  // the step from the surface (1 would keep every fan's maximum). (Town
-  // 512^2 at 0.5 %: RMSE 0.145 -> 0.100 m, max 1.59 -> 1.47 m; Bresse filled
-  // 1.306 -> 1.095 m, max 6.26 -> 7.00 m; Montpellier filled 2.228 -> 1.973
-  // m, max 12.8 -> 14.0 m; with a growth of 1: 1.194 and 2.098 m.)
+  // their heights. Each step is clamped so that no pixel of the fan ends
+  // further from the surface than growth times the fan's worst error before
+  // the step: in error mode growth is 1, so the maxError bound still holds;
+  // in ratio mode it is ratioRefitMaxGrowth. 0 passes disable it.
+  // Ratio mode, town 512^2 at 0.5 %: RMSE 0.145 -> 0.100 m, max 1.59 ->
+  // 1.47 m; Bresse filled 1.306 -> 1.095 m, max 6.26 -> 7.00 m; Montpellier
+  // filled 2.228 -> 1.973 m, max 12.8 -> 14.0 m (with a growth of 1: 1.194
+  // and 2.098 m). Error mode at 0.5 m, one pass: town RMSE 0.093 -> 0.078,
+  // Bresse 0.109 -> 0.099, Montpellier 0.157 -> 0.143 m, about 3 % of the
+  // simplify time.
   int ratioRefitPasses = 2;
   double ratioRefitMaxGrowth = 1.1;
+  int errorRefitPasses = 1;
 };
 
 struct SimplifyStats {
