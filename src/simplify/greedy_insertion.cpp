@@ -330,12 +330,7 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   if (!(o_.bound - 1e-9 >= kErrorFloor)) return false;
   // Evenly spaced centres: the lattice predicates then decide exactly what
   // the raster-frame ones would.
-  const double dx = (g_.xs.back() - g_.xs.front()) / (w_ - 1), dy = (g_.ys.front() - g_.ys.back()) / (h_ - 1);
-  if (!(dx > 0) || !(dy > 0)) return false;
-  for (int i = 0; i < w_; ++i)
-    if (std::fabs(g_.xs[i] - (g_.xs.front() + i * dx)) > 1e-6 * dx) return false;
-  for (int j = 0; j < h_; ++j)
-    if (std::fabs(g_.ys[j] - (g_.ys.front() - j * dy)) > 1e-6 * dy) return false;
+  if (!evenlySpacedCentres(g_)) return false;
 
   TileMesh coarse;
   std::vector<uint32_t> coarseKept;

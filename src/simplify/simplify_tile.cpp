@@ -263,6 +263,7 @@ class Simplifier {
   SimplifyOptions opt_;
   TileMesh mesh_;
   bool fromGrid_ = false;  // mesh_ is not (yet) the grid mesh: the bulk stage starts from the grid
+  bool evenLattice_ = false;  // evenlySpacedCentres(grid_)
   Vec3 origin_;
   bool useColor_ = false;
   double colorWeight2_ = 0;
@@ -548,7 +549,9 @@ bool Simplifier::mayRemoveOnto(uint32_t r, uint32_t k, int shared) const {
 // the outline edges (j, r), (r, k) by (j, k) over the same segment: the
 // footprint and the covered pixel centres stay exactly the same. Decided on
 // the pixel lattice (every outline vertex stands on its pixel centre:
-// outline vertices are only ever removed, never moved), so exact.
+// outline vertices are only ever removed, never moved), so exact; never
+// where the centres are unevenly spaced (a clipped last block when
+// sampling), where lattice and raster frame disagree.
 bool Simplifier::onStraightOutline(uint32_t r, uint32_t k) const {
   // r's fan is an open chain: its ends are the vertex after r on the
   // boundary edge leaving r and the one before r on the edge entering r.
@@ -570,7 +573,7 @@ bool Simplifier::onStraightOutline(uint32_t r, uint32_t k) const {
     if (!nextIsPrev) outEnd = next, ++ends;
     if (!prevIsNext) inEnd = prev, ++ends;
   }
-  if (ends != 2 || outEnd == kNone || inEnd == kNone || outEnd == inEnd) return false;
+  if (!evenLattice_ || ends != 2 || outEnd == kNone || inEnd == kNone || outEnd == inEnd) return false;
   const uint32_t j = k == outEnd ? inEnd : (k == inEnd ? outEnd : kNone);
   if (j == kNone) return false;
   const uint32_t pj = ownPixel_[j], pr = ownPixel_[r], pk = ownPixel_[k];
@@ -1288,6 +1291,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     initQuadricsAndColors(gridMesh, &owner);
     gridMesh = TileMesh{};
   }
+  evenLattice_ = evenlySpacedCentres(grid_);
   classifyVertices();
   segmentPlanarRegions();
   buildBlockPlanes();

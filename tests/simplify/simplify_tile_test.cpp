@@ -91,6 +91,26 @@ TEST(SimplifyTile, StraightHoleOutlinesSimplifyAndKeepTheFootprint) {
   }
 }
 
+TEST(SimplifyTile, DiagonalHoleOutlinesKeepTheFootprintOnUnevenCentres) {
+  // A diamond hole: its outline runs along lattice diagonals. Evenly spaced,
+  // the vertices along them may go; with unevenly spaced centres (as a
+  // clipped last block makes them) lattice diagonals are not straight and
+  // the outline must stay.
+  for (bool even : {true, false}) {
+    SCOPED_TRACE(even ? "even" : "uneven");
+    HeightGrid g = makeGrid(60, 60, 0.5, [](int i, int j) {
+      if (std::abs(i - 30) + std::abs(j - 30) < 8) return NAN;
+      return float(0.25 * i - 0.125 * j + 7.0);
+    });
+    if (!even)
+      for (int i = 0; i < g.width; ++i) g.xs[i] += 0.1 * std::sin(0.7 * i);
+    const TileMesh in = buildGridMesh(g);
+    const TileMesh out = simplifyTile(g, in, errorMode(0.01));
+    expectTileInvariants(in, out, g);
+    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.01);
+  }
+}
+
 TEST(SimplifyTile, MeasureVerticalErrorIsExact) {
   const HeightGrid g = makeGrid(5, 5, 1.0, [](int i, int j) { return i == 2 && j == 2 ? 2.0f : 0.0f; });
   const TileMesh in = buildGridMesh(g);

@@ -35,6 +35,22 @@ struct GridFrame {
   }
 };
 
+// Whether the window's pixel centres are evenly spaced (to 1e-6 of a
+// pixel): then decisions on the pixel lattice (column, row) are the ones the
+// raster-frame positions would give. Not so for a clipped last block when
+// sampling.
+inline bool evenlySpacedCentres(const HeightGrid& g) {
+  const int w = g.width, h = g.height;
+  if (w < 2 || h < 2 || int(g.xs.size()) != w || int(g.ys.size()) != h) return false;
+  const double dx = (g.xs.back() - g.xs.front()) / (w - 1), dy = (g.ys.front() - g.ys.back()) / (h - 1);
+  if (!(dx > 0) || !(dy > 0)) return false;
+  for (int i = 0; i < w; ++i)
+    if (std::fabs(g.xs[i] - (g.xs.front() + i * dx)) > 1e-6 * dx) return false;
+  for (int j = 0; j < h; ++j)
+    if (std::fabs(g.ys[j] - (g.ys.front() - j * dy)) > 1e-6 * dy) return false;
+  return true;
+}
+
 // The plane through a non-degenerate triangle: z(x, y) = z + gx (x - x) + gy (y - y).
 struct TrianglePlane {
   double x = 0, y = 0, z = 0, gx = 0, gy = 0;
