@@ -292,6 +292,17 @@ class Simplifier {
   VertexTriangles vt_;
   int64_t aliveTriangles_ = 0, targetTriangles_ = 0;
   mutable SimplifyStats stats_;
+  // forEachNewTriangle's gathered corners; meshEpoch_ changes with every
+  // change of triangles or positions.
+  struct FanTri { Vec3 q[3]; int self = 0; };
+  struct FanCache {
+    uint32_t removed = kNone, kept = kNone;
+    uint64_t epoch = 0;
+    std::size_t removedSide = 0;  // tris[0, removedSide): around `removed`; then around `kept`
+    std::vector<FanTri> tris;
+  };
+  mutable FanCache fan_;
+  uint64_t meshEpoch_ = 1;
 
   // Scratch (no allocation per collapse once grown).
   std::vector<uint32_t> ringA_, ringB_, ringC_, ringU_, listScratch_;
@@ -590,16 +601,35 @@ bool Simplifier::onStraightOutline(uint32_t r, uint32_t k) const {
 template <class F>
 bool Simplifier::forEachNewTriangle(const Plan& p, F&& f) const {
   const bool keptMoves = !(p.pos == mesh_.positions[p.kept]);
-  for (int side = 0; side < (keptMoves ? 2 : 1); ++side) {
-    const uint32_t self = side == 0 ? p.removed : p.kept;
-    const uint32_t other = side == 0 ? p.kept : p.removed;
-    for (uint32_t t : vt_.of(self)) {
-      const Tri& tr = mesh_.triangles[t];
-      if (tr.v[0] == other || tr.v[1] == other || tr.v[2] == other) continue;
-      Vec3 q[3];
-      for (int k = 0; k < 3; ++k) q[k] = tr.v[k] == self ? p.pos : mesh_.positions[tr.v[k]];
-      if (!f(q[0], q[1], q[2])) return false;
+  // The corners of the changed triangles (the plans of one edge share
+  // them), gathered once per (removed, kept) and mesh state.
+  if (fan_.removed != p.removed || fan_.kept != p.kept || fan_.epoch != meshEpoch_) {
+    fan_.removed = p.removed;
+    fan_.kept = p.kept;
+    fan_.epoch = meshEpoch_;
+    fan_.tris.clear();
+    fan_.removedSide = 0;
+    for (int side = 0; side < 2; ++side) {
+      const uint32_t self = side == 0 ? p.removed : p.kept;
+      const uint32_t other = side == 0 ? p.kept : p.removed;
+      for (uint32_t t : vt_.of(self)) {
+        const Tri& tr = mesh_.triangles[t];
+        if (tr.v[0] == other || tr.v[1] == other || tr.v[2] == other) continue;
+        FanTri ft;
+        for (int k = 0; k < 3; ++k) {
+          ft.q[k] = mesh_.positions[tr.v[k]];
+          if (tr.v[k] == self) ft.self = k;
+        }
+        fan_.tris.push_back(ft);
+      }
+      if (side == 0) fan_.removedSide = fan_.tris.size();
     }
+  }
+  const std::size_t end = keptMoves ? fan_.tris.size() : fan_.removedSide;
+  for (std::size_t i = 0; i < end; ++i) {
+    Vec3 q[3] = {fan_.tris[i].q[0], fan_.tris[i].q[1], fan_.tris[i].q[2]};
+    q[fan_.tris[i].self] = p.pos;
+    if (!f(q[0], q[1], q[2])) return false;
   }
   return true;
 }
@@ -785,6 +815,7 @@ double Simplifier::cost(const Plan& p) const {
 
 void Simplifier::collapse(const Plan& p) {
   const uint32_t r = p.removed, k = p.kept;
+  ++meshEpoch_;
   listScratch_.clear();
   for (uint32_t t : vt_.of(k)) {
     const Tri& tr = mesh_.triangles[t];
@@ -1085,6 +1116,7 @@ int64_t Simplifier::flipPass() {
       TriError n1, n2;
       if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) continue;
       // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
+      ++meshEpoch_;
       mesh_.triangles[t1] = {{a, d, c}};
       mesh_.triangles[t2] = {{d, b, c}};
       triError_[t1] = n1;
@@ -1163,6 +1195,7 @@ void Simplifier::refitHeights(int passes, double growth) {
       }
       dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
       mesh_.positions[v].z += dz;
+      ++meshEpoch_;
     }
   }
 }
