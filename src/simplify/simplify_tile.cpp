@@ -238,6 +238,8 @@ class Simplifier {
   bool forEachNewTriangle(const Plan& p, F&& f) const;
   bool fanStaysValid(const Plan& p) const;
   bool verticalErrorWithin(const Plan& p, double bound) const;
+  bool refusedByWitness(const Plan& p, double bound) const;
+  bool pixelsWithin(const Plan& p, double bound) const;
   void buildBlockPlanes();
   bool triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const;
   double cost(const Plan& p) const;
@@ -246,7 +248,7 @@ class Simplifier {
   // The two queues.
   void bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out);
   void bucketStage(double bound);
-  Plan evaluateEdge(uint32_t a, uint32_t b);
+  Plan evaluateEdge(uint32_t a, uint32_t b, bool checkLink = true);
   double estimateEdge(uint32_t a, uint32_t b);
   void heapStage(double bound, bool onlyFlipped = false);
   struct TriError { double max = -1; };  // < 0: unknown
@@ -652,8 +654,15 @@ bool Simplifier::fanStaysValid(const Plan& p) const {
 // inside a new triangle (closed, without the rasteriser's tolerance, so the
 // full scan would visit it too).
 bool Simplifier::verticalErrorWithin(const Plan& p, double bound) const {
-  if (bound == kInf) return true;
-  const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
+  return !refusedByWitness(p, bound) && pixelsWithin(p, bound);
+}
+
+// The early rejects of verticalErrorWithin: true when one of the three
+// remembered pixels lies inside a new triangle and off it by more than the
+// bound. No side effect but a statistic.
+bool Simplifier::refusedByWitness(const Plan& p, double bound) const {
+  if (bound == kInf || witness_.empty()) return false;
+  const double limit = bound - 1e-9;
   auto refusedBy = [&](uint32_t w) {
     if (w == kNone) return false;
     const int col = int(w % uint32_t(grid_.width)), row = int(w / uint32_t(grid_.width));
@@ -664,13 +673,19 @@ bool Simplifier::verticalErrorWithin(const Plan& p, double bound) const {
       return !(std::fabs(planeOf(a, b, c).at(q.x, q.y) - z) > limit);
     });
   };
-  if (!witness_.empty()) {
-    const uint32_t w = witness_[p.removed], own = ownPixel_[p.removed], other = witness_[p.kept];
-    if (refusedBy(w) || (own != w && refusedBy(own)) || (other != w && other != own && refusedBy(other))) {
-      ++stats_.witnessRejects;
-      return false;
-    }
+  const uint32_t w = witness_[p.removed], own = ownPixel_[p.removed], other = witness_[p.kept];
+  if (refusedBy(w) || (own != w && refusedBy(own)) || (other != w && other != own && refusedBy(other))) {
+    ++stats_.witnessRejects;
+    return true;
   }
+  return false;
+}
+
+// The full scan of verticalErrorWithin; a failure remembers its pixel as
+// the removed vertex's witness.
+bool Simplifier::pixelsWithin(const Plan& p, double bound) const {
+  if (bound == kInf) return true;
+  const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
   violation_ = kNone;
   const bool ok = forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     return triangleWithin(a, b, c, limit);
@@ -935,11 +950,11 @@ void Simplifier::bucketStage(double bound) {
 // half-edge directions the border rules allow; for two free vertices also
 // the optimal position of the 3x3 system, with the endpoints and midpoint as
 // fallback when it is singular or flips a triangle), the cheapest valid one.
-Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
+Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b, bool checkLink) {
   Plan best;
   ++stats_.edgeEvaluations;
   const int shared = sharedTriangles(a, b);
-  if (shared < 1 || !linkConditionHolds(a, b)) return best;
+  if (shared < 1 || (checkLink && !linkConditionHolds(a, b))) return best;
   auto consider = [&](uint32_t r, uint32_t k, const Vec3& pos) {
     Plan p{r, k, pos, 0};
     p.cost = cost(p);
@@ -1020,13 +1035,17 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
     const HeapEntry e = heap.top();
     heap.pop();
     if (stale(e)) continue;
-    const Plan p = evaluateEdge(e.a, e.b);
+    // The link condition (no placement depends on it) is tested after the
+    // cheap witness rejects: the same decisions as testing it first.
+    const Plan p = evaluateEdge(e.a, e.b, false);
     if (!p.valid()) continue;
     if (float(p.cost) != e.cost) {  // an estimate, or the neighbourhood changed since the evaluation
-      heap.push({float(p.cost), e.a, e.b, e.stamp});
+      if (linkConditionHolds(e.a, e.b)) heap.push({float(p.cost), e.a, e.b, e.stamp});
       continue;
     }
-    if (!verticalErrorWithin(p, bound)) { ++stats_.rejectedByError; continue; }
+    if (refusedByWitness(p, bound)) { ++stats_.rejectedByError; continue; }
+    if (!linkConditionHolds(e.a, e.b)) continue;
+    if (!pixelsWithin(p, bound)) { ++stats_.rejectedByError; continue; }
     collapse(p);
     ++stats_.heapCollapses;
     ++version_[p.kept];
