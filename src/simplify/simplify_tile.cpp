@@ -455,11 +455,12 @@ void Simplifier::segmentPlanarRegions() {
   planar_.assign(n, 0);
   if (opt_.method != SimplifyMethod::kImproved) return;
   const int w = grid_.width, h = grid_.height;
+  const std::size_t valid = std::count_if(grid_.z.begin(), grid_.z.end(), [](float z) { return !std::isnan(z); });
+  if (valid != n) return;  // not the grid mesh of this grid: everything is complex
   std::vector<uint32_t> vertexOf(grid_.z.size(), kNone);
   uint32_t next = 0;
   for (std::size_t k = 0; k < grid_.z.size(); ++k)
     if (!std::isnan(grid_.z[k])) vertexOf[k] = next++;
-  if (next != n) return;  // not the grid mesh of this grid: everything is complex
   const double tol = opt_.planarTolerance;
   std::vector<uint8_t> flat(grid_.z.size(), 0);
   auto z = [&](int i, int j) { return grid_.z[grid_.index(i, j)]; };
