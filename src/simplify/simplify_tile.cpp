@@ -363,9 +363,13 @@ void Simplifier::addSourceTriangle(const Vec3 (&p)[3], const Rgb* const (&col)[3
   nx /= len; ny /= len; nz /= len;
   const double d = -(nx * a.x + ny * a.y + nz * a.z);
   const double w = len / 6.0;  // a third of the triangle's area
+  // The plane's weighted quadric once: adding it is adding the very values
+  // addPlane would compute for each corner.
+  Quadric plane;
+  plane.addPlane(nx, ny, nz, d, w);
   for (int k = 0; k < 3; ++k) {
     const uint32_t v = owner[k];
-    quadric_[v].addPlane(nx, ny, nz, d, w);
+    quadric_[v] += plane;
     if (useColor_) {
       const Rgb& rgb = *col[k];
       ColorMoments& m = color_[v];
