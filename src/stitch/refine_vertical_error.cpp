@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "landmesh/simplify/triangle_raster.hpp"
@@ -24,6 +26,7 @@ class Refiner {
         // points that close to an edge or vertex count as on it.
         snap_(std::max(kSnapMetres, 2e-6 * std::max(frame_.dx, frame_.dy))),
         tried_(grid.z.size(), 0) {
+    for (const Vec3& p : mesh_.positions) occupied_.insert(xyKey(p));
     for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
       indexTriangle(t);
       queue_.push_back(t);
@@ -62,6 +65,7 @@ class Refiner {
     return t;
   }
   uint32_t addVertex(const Vec3& p) {
+    occupied_.insert(xyKey(p));
     mesh_.positions.push_back(p);
     if (mesh_.hasColors()) mesh_.colors.push_back(mesh_.colors.front());
     ++stats_.inserted;
@@ -104,6 +108,14 @@ class Refiner {
         queue_.push_back(t);  // its other pixels may still need a point
         return;
       }
+    }
+    // A vertex of another triangle already at this centre (on t's edge, a
+    // T-junction the caller's mesh may have): a second one there would make
+    // a degenerate triangle.
+    if (occupied_.count(xyKey(p))) {
+      ++stats_.unfixable;
+      queue_.push_back(t);
+      return;
     }
     // Distance of p to each edge (e: v[e] -> v[e+1]).
     // The nearest edge within snap_ (one p lies exactly on first: splitting
@@ -188,6 +200,11 @@ class Refiner {
     p.y = pa.y + s * ey;
     if (ex == 0) p.x = pa.x;  // keep axis-parallel edges exactly on their line
     if (ey == 0) p.y = pa.y;
+    if (occupied_.count(xyKey(p))) {
+      ++stats_.unfixable;
+      queue_.push_back(t);
+      return;
+    }
     const uint32_t n = addVertex(p);
     unindexTriangle(t);
     if (across != owner_.end()) {
@@ -212,6 +229,20 @@ class Refiner {
   double snap_;
   std::vector<uint8_t> tried_;  // per grid pixel: inserted or found unfixable
   std::unordered_map<uint64_t, uint32_t> owner_;  // directed edge -> triangle
+  // Exact (x, y) of every vertex, as the bit patterns of the two doubles.
+  struct XyHash {
+    std::size_t operator()(const std::pair<uint64_t, uint64_t>& k) const {
+      return std::hash<uint64_t>()(k.first * 0x9E3779B97F4A7C15ull ^ k.second);
+    }
+  };
+  static std::pair<uint64_t, uint64_t> xyKey(const Vec3& p) {
+    uint64_t x = 0, y = 0;
+    const double px = p.x == 0 ? 0.0 : p.x, py = p.y == 0 ? 0.0 : p.y;  // -0 and +0 alike
+    std::memcpy(&x, &px, sizeof x);
+    std::memcpy(&y, &py, sizeof y);
+    return {x, y};
+  }
+  std::unordered_set<std::pair<uint64_t, uint64_t>, XyHash> occupied_;
   std::deque<uint32_t> queue_;
   RefineStats stats_;
 };

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "landmesh/simplify/simplify_tile.hpp"
@@ -32,6 +33,33 @@ TileMesh coarseMesh(const HeightGrid& g) {
   m.positions = {{x0, y0, 0}, {x1, y0, 0.1 * (g.width - 1)}, {x1, y1, 0.1 * (g.width - 1)}, {x0, y1, 0}};
   m.triangles = {{{0, 1, 2}}, {{0, 2, 3}}};
   return m;
+}
+
+// A T-junction (a mesh the caller may hand over, such as a 3D Tiles
+// parent's welded children): vertex q of two triangles lies on the long edge
+// of a third. The pixel at q is off that third triangle by 5 m; refining it
+// must not put a second vertex at q's place (a later split there made a
+// degenerate triangle: fuzzer finding refine_point_on_another_triangles_vertex).
+TEST(RefineToMaxError, NeverPutsASecondVertexWhereOneIs) {
+  HeightGrid g;
+  g.width = 3;
+  g.height = 3;
+  g.xs = {0.5, 1.5, 2.5};
+  g.ys = {2.5, 1.5, 0.5};
+  g.z.assign(9, 0.0f);
+  g.z[g.index(1, 1)] = 5.0f;
+  TileMesh m;
+  // 0 (0.5, 0.5), 1 (2.5, 0.5), 2 (0.5, 2.5): the big triangle, its edge
+  // 1 -> 2 through q = 4 (1.5, 1.5); 3 (2.5, 2.5) with q on the other side.
+  m.positions = {{0.5, 0.5, 0}, {2.5, 0.5, 0}, {0.5, 2.5, 0}, {2.5, 2.5, 0}, {1.5, 1.5, 5}};
+  m.triangles = {{{0, 1, 2}}, {{1, 3, 4}}, {{4, 3, 2}}};
+  refineToMaxError(m, g, Rect{0, 0, 3, 3}, 0.1);
+  std::vector<std::pair<double, double>> xy;
+  for (const Vec3& p : m.positions) xy.push_back({p.x, p.y});
+  std::sort(xy.begin(), xy.end());
+  EXPECT_TRUE(std::adjacent_find(xy.begin(), xy.end()) == xy.end()) << "two vertices at one place";
+  for (const Tri& t : m.triangles)
+    EXPECT_GT(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]), 0);
 }
 
 TEST(RefineToMaxError, RestoresTheBoundKeepingBorderVerticesAndOrientation) {
