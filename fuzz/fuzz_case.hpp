@@ -417,14 +417,21 @@ class Runner {
     return {};
   }
 
+  // How far a bound may be missed by rounding: interpolating heights of
+  // magnitude Z in double is exact to a few ulps of Z only (2 ulps of
+  // FLT_MAX are ~7e22 m), and nothing under a nanometre is seen in any
+  // output (heights are written with 4 decimals; a parent refined at a
+  // bound of 0 over heights of 1e-30 m kept an error of 1e-30 m).
+  static double roundingOf(const std::vector<float>& heights) {
+    double maxAbs = 0;
+    for (float z : heights)
+      if (!std::isnan(z)) maxAbs = std::max(maxAbs, std::fabs(static_cast<double>(z)));
+    return std::max(64 * std::numeric_limits<double>::epsilon() * maxAbs, 1e-9);
+  }
+
   std::string checkError(const TileMesh& m, const HeightGrid& g, const Rect& region, const std::string& where) const {
     const VerticalError e = measureVerticalError(m, g, region);
-    // Interpolating heights of magnitude Z in double is exact to a few ulps
-    // of Z only (2 ulps of FLT_MAX are ~7e22 m): the bound holds up to that.
-    double maxAbs = 0;
-    for (float z : g.z)
-      if (!std::isnan(z)) maxAbs = std::max(maxAbs, std::fabs(static_cast<double>(z)));
-    const double rounding = 64 * std::numeric_limits<double>::epsilon() * maxAbs;
+    const double rounding = roundingOf(g.z);
     if (e.max > c_.simplify.maxError + rounding) {
       std::ostringstream o;
       o.precision(17);
@@ -551,11 +558,13 @@ class Runner {
         if (!(orient2d(a, b, c) > 0)) return pn + ": a triangle is clockwise or degenerate: " + fmt(a) + " " + fmt(b) + " " + fmt(c);
       }
       if (parent.unfixable == 0) {
-        double maxAbs = 0;
-        for (float z : parent.grid.z)
-          if (!std::isnan(z)) maxAbs = std::max(maxAbs, std::fabs(static_cast<double>(z)));
-        if (parent.error.max > bound + 64 * std::numeric_limits<double>::epsilon() * maxAbs)
-          return pn + ": vertical error " + std::to_string(parent.error.max) + " > " + std::to_string(bound);
+        const double rounding = roundingOf(parent.grid.z);
+        if (parent.error.max > bound + rounding) {
+          std::ostringstream o;
+          o.precision(17);
+          o << pn << ": vertical error " << parent.error.max << " > " << bound << " + rounding " << rounding;
+          return o.str();
+        }
       }
       parents.push_back(parent.mesh);
     }
