@@ -254,7 +254,7 @@ class Simplifier {
   struct TriError { double max = -1; };  // < 0: unknown
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
-  void refitHeights(int passes, double growth);
+  void refitHeights(int passes, double growth, double limit);
   bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
   TileMesh compactResult();
 
@@ -1171,7 +1171,7 @@ int64_t Simplifier::flipPass() {
 // exact minimum along v's height) unless the clamp below shortens it;
 // vertices are visited in index order (deterministic). A pixel on an edge
 // of the fan counts for both triangles.
-void Simplifier::refitHeights(int passes, double growth) {
+void Simplifier::refitHeights(int passes, double growth, double limit) {
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
   std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
   for (int pass = 0; pass < passes; ++pass) {
@@ -1209,7 +1209,9 @@ void Simplifier::refitHeights(int passes, double growth) {
       // Clamped so that no pixel of the fan ends further from the surface
       // than growth times the fan's worst pixel before the step:
       // |r - dz l| <= growth * worst (the interval holds dz = 0).
-      const double cap = growth * worst;
+      // A fan already beyond `limit` (the error bound's margin) is left as it is.
+      if (worst > limit) continue;
+      const double cap = std::min(growth * worst, limit);
       double lo = -kInf, hi = kInf;
       for (const auto& [r, l] : fan) {
         if (l == 0) continue;  // (l < 0: a centre just outside, taken by the rasteriser's slack)
@@ -1218,6 +1220,9 @@ void Simplifier::refitHeights(int passes, double growth) {
         hi = std::min(hi, std::max(b1, b2));
       }
       dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
+      // Steps under a nanometre are rounding (an exact fit, a bound of 0):
+      // moving by them could only add rounding to the errors.
+      if (!(std::fabs(dz) >= 1e-9)) continue;
       mesh_.positions[v].z += dz;
       ++meshEpoch_;
     }
@@ -1416,11 +1421,11 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     }
   }
   // Least-squares heights for the kept triangulation: in error mode with a
-  // growth of 1, so that no pixel's error exceeds the worst of its fans
-  // before (the bound holds).
+  // growth of 1 and the exact checks' margin, so that no pixel's error
+  // exceeds the worst of its fans before nor the bound.
   if (opt_.method == SimplifyMethod::kImproved) {
-    if (ratioMode) refitHeights(opt_.ratioRefitPasses, opt_.ratioRefitMaxGrowth);
-    else refitHeights(opt_.errorRefitPasses, 1.0);
+    if (ratioMode) refitHeights(opt_.ratioRefitPasses, opt_.ratioRefitMaxGrowth, kInf);
+    else refitHeights(opt_.errorRefitPasses, 1.0, opt_.maxError - 1e-9);
   }
   TileMesh out = compactResult();
   lap(&stats_.setupSeconds);
