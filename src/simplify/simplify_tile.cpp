@@ -248,7 +248,7 @@ class Simplifier {
   // The two queues.
   void bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out);
   void bucketStage(double bound);
-  Plan evaluateEdge(uint32_t a, uint32_t b, bool checkLink = true);
+  Plan evaluateEdge(uint32_t a, uint32_t b);
   double estimateEdge(uint32_t a, uint32_t b);
   void heapStage(double bound, bool onlyFlipped = false);
   struct TriError { double max = -1; };  // < 0: unknown
@@ -955,11 +955,12 @@ void Simplifier::bucketStage(double bound) {
 // half-edge directions the border rules allow; for two free vertices also
 // the optimal position of the 3x3 system, with the endpoints and midpoint as
 // fallback when it is singular or flips a triangle), the cheapest valid one.
-Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b, bool checkLink) {
+// The link condition is the caller's to test (no placement depends on it).
+Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
   Plan best;
   ++stats_.edgeEvaluations;
   const int shared = sharedTriangles(a, b);
-  if (shared < 1 || (checkLink && !linkConditionHolds(a, b))) return best;
+  if (shared < 1) return best;
   auto consider = [&](uint32_t r, uint32_t k, const Vec3& pos) {
     Plan p{r, k, pos, 0};
     p.cost = cost(p);
@@ -1042,7 +1043,7 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
     if (stale(e)) continue;
     // The link condition (no placement depends on it) is tested after the
     // cheap witness rejects: the same decisions as testing it first.
-    const Plan p = evaluateEdge(e.a, e.b, false);
+    const Plan p = evaluateEdge(e.a, e.b);
     if (!p.valid()) continue;
     if (float(p.cost) != e.cost) {  // an estimate, or the neighbourhood changed since the evaluation
       if (linkConditionHolds(e.a, e.b)) heap.push({float(p.cost), e.a, e.b, e.stamp});
