@@ -12,19 +12,6 @@
 namespace landmesh {
 namespace {
 
-struct PositionHash {
-  std::size_t operator()(const Vec3& p) const {
-    uint64_t h = 1469598103934665603ull;
-    for (double d : {p.x, p.y, p.z}) {
-      uint64_t bits;
-      std::memcpy(&bits, &d, sizeof bits);
-      h = (h ^ bits) * 1099511628211ull;
-      h ^= h >> 29;
-    }
-    return static_cast<std::size_t>(h);
-  }
-};
-
 // Parent heights: every child's samples in place.
 HeightGrid parentGrid(const std::vector<const LodPiece*>& children, const LodParentSpec& spec) {
   HeightGrid g;

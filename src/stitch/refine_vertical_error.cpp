@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <deque>
 #include <unordered_map>
 #include <unordered_set>
@@ -229,20 +228,9 @@ class Refiner {
   double snap_;
   std::vector<uint8_t> tried_;  // per grid pixel: inserted or found unfixable
   std::unordered_map<uint64_t, uint32_t> owner_;  // directed edge -> triangle
-  // Exact (x, y) of every vertex, as the bit patterns of the two doubles.
-  struct XyHash {
-    std::size_t operator()(const std::pair<uint64_t, uint64_t>& k) const {
-      return std::hash<uint64_t>()(k.first * 0x9E3779B97F4A7C15ull ^ k.second);
-    }
-  };
-  static std::pair<uint64_t, uint64_t> xyKey(const Vec3& p) {
-    uint64_t x = 0, y = 0;
-    const double px = p.x == 0 ? 0.0 : p.x, py = p.y == 0 ? 0.0 : p.y;  // -0 and +0 alike
-    std::memcpy(&x, &px, sizeof x);
-    std::memcpy(&y, &py, sizeof y);
-    return {x, y};
-  }
-  std::unordered_set<std::pair<uint64_t, uint64_t>, XyHash> occupied_;
+  // Exact (x, y) of every vertex (z = 0).
+  static Vec3 xyKey(const Vec3& p) { return {p.x, p.y, 0}; }
+  std::unordered_set<Vec3, PositionHash> occupied_;
   std::deque<uint32_t> queue_;
   RefineStats stats_;
 };

@@ -12,6 +12,8 @@
 #include <algorithm>
 
 #include <cstdint>
+#include <cstring>
+#include <initializer_list>
 #include <utility>
 #include <vector>
 
@@ -20,6 +22,22 @@ namespace landmesh {
 struct Vec3 {
   double x = 0, y = 0, z = 0;
   friend bool operator==(const Vec3&, const Vec3&) = default;
+};
+
+// Hash of a position for exact look-ups (unordered containers of Vec3):
+// consistent with ==, so -0 and +0 hash alike.
+struct PositionHash {
+  std::size_t operator()(const Vec3& p) const {
+    uint64_t h = 1469598103934665603ull;
+    for (double d : {p.x, p.y, p.z}) {
+      if (d == 0) d = 0;
+      uint64_t bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      h = (h ^ bits) * 1099511628211ull;
+      h ^= h >> 29;
+    }
+    return static_cast<std::size_t>(h);
+  }
 };
 
 // Linear RGB in [0, 1]; used by simplification as the colour attribute.
