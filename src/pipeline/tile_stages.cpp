@@ -82,7 +82,9 @@ void meshStage(const RunContext& ctx, DenseTile& tile) {
 void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   if (!tile.result.status.isOk() || !ctx.config.simplify) return;
   StageTimer timer(tile.result.seconds.simplify);
-  tile.mesh = simplifyGrid(tile.grid, ctx.config.simplifyOptions);
+  SimplifyOptions options = ctx.config.simplifyOptions;
+  options.cutHoleCornersInside = ctx.coreGround(tile.result.key);
+  tile.mesh = simplifyGrid(tile.grid, options);
 }
 
 ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {

@@ -30,9 +30,10 @@
 // - window-border vertices only collapse along their border line onto a
 //   neighbour on the same line (so x or y stays bitwise the same); a hole
 //   outline vertex only goes where it lies on the straight segment between
-//   its two outline neighbours (decided on the pixel lattice); corners, the
-//   other boundary vertices and non-manifold vertices are locked (hole
-//   footprints are exactly preserved).
+//   its two outline neighbours, or cuts a corner bent into the hole off over
+//   a triangle without pixel centres (decided on the pixel lattice); corners,
+//   the other boundary vertices and non-manifold vertices are locked (the
+//   covered pixel centres never change).
 #include "landmesh/simplify/simplify_tile.hpp"
 
 #include <algorithm>
@@ -68,7 +69,8 @@ enum Kind : uint8_t {
   kBorderX,  // on the west or east window border: may be removed onto a border neighbour with the same x
   kBorderY,  // on the north or south window border: same with y
   kHoleLine, // on a hole outline (away from the window border): may be removed onto an outline
-             // neighbour when it lies on the straight segment between its two outline neighbours
+             // neighbour when the outline runs straight through it or, at a corner bent into the
+             // hole, when cutting the corner covers no pixel centre (mayShortenOutline)
   kLocked,   // corner, other boundary vertices, non-manifold, unreferenced: never removed, never moved
   kDead,     // removed by a collapse
 };
@@ -233,7 +235,7 @@ class Simplifier {
   int sharedTriangles(uint32_t a, uint32_t b) const;
   bool linkConditionHolds(uint32_t a, uint32_t b);
   bool mayRemoveOnto(uint32_t r, uint32_t k, int shared) const;
-  bool onStraightOutline(uint32_t r, uint32_t k) const;
+  bool mayShortenOutline(uint32_t r, uint32_t k) const;
   template <class F>
   bool forEachNewTriangle(const Plan& p, F&& f) const;
   bool fanStaysValid(const Plan& p) const;
@@ -557,20 +559,32 @@ bool Simplifier::mayRemoveOnto(uint32_t r, uint32_t k, int shared) const {
     case kBorderY:
       return shared == 1 && (kind_[k] == kBorderY || kind_[k] == kLocked) &&
              mesh_.positions[k].y == mesh_.positions[r].y;
-    case kHoleLine: return shared == 1 && onStraightOutline(r, k);
+    case kHoleLine: return shared == 1 && mayShortenOutline(r, k);
     default: return false;
   }
 }
 
-// Hole outline vertex r, outline edge (r, k): is r on the straight segment
-// from its other outline neighbour j to k? Then removing r onto k replaces
-// the outline edges (j, r), (r, k) by (j, k) over the same segment: the
-// footprint and the covered pixel centres stay exactly the same. Decided on
-// the pixel lattice (every outline vertex stands on its pixel centre:
-// outline vertices are only ever removed, never moved), so exact; never
-// where the centres are unevenly spaced (a clipped last block when
-// sampling), where lattice and raster frame disagree.
-bool Simplifier::onStraightOutline(uint32_t r, uint32_t k) const {
+// Hole outline vertex r, outline edge (r, k), j its other outline
+// neighbour: removing r onto k replaces the outline edges (j, r), (r, k) by
+// (j, k), and the footprint changes by the triangle (j, r, k). Allowed when
+// that changes no covered pixel centre:
+// - r lies on the segment from j to k (the outline runs straight through
+//   r): the footprint stays exactly the same;
+// - or the outline turns right at r (walking it with the mesh on the left:
+//   a corner bent into the hole) and the triangle (j, r, k) holds no pixel
+//   centre but its three corners (twice its area is 1 on the lattice, Pick's
+//   theorem): the mesh then grows over that triangle, inside the hole,
+//   covering no nodata centre; r's own centre stays covered (it becomes an
+//   interior point). Nothing can overlap: every boundary vertex stands on a
+//   pixel centre (outline and border vertices are only ever removed, never
+//   moved), so none lies inside the triangle, and a boundary edge entering
+//   it would have to cross (j, r) or (r, k). The new edge stays within
+//   sqrt(2) pixels of a nodata centre, as every outline edge of the grid
+//   mesh does.
+// Decided on the pixel lattice (exact integers); never where the centres are
+// unevenly spaced (a clipped last block when sampling), where lattice and
+// raster frame disagree.
+bool Simplifier::mayShortenOutline(uint32_t r, uint32_t k) const {
   // r's fan is an open chain: its ends are the vertex after r on the
   // boundary edge leaving r and the one before r on the edge entering r.
   uint32_t outEnd = kNone, inEnd = kNone;
@@ -592,15 +606,24 @@ bool Simplifier::onStraightOutline(uint32_t r, uint32_t k) const {
     if (!prevIsNext) inEnd = prev, ++ends;
   }
   if (!evenLattice_ || ends != 2 || outEnd == kNone || inEnd == kNone || outEnd == inEnd) return false;
-  const uint32_t j = k == outEnd ? inEnd : (k == inEnd ? outEnd : kNone);
-  if (j == kNone) return false;
-  const uint32_t pj = ownPixel_[j], pr = ownPixel_[r], pk = ownPixel_[k];
-  if (pj == kNone || pr == kNone || pk == kNone) return false;
+  if (k != outEnd && k != inEnd) return false;
+  const uint32_t pi = ownPixel_[inEnd], pr = ownPixel_[r], po = ownPixel_[outEnd];
+  if (pi == kNone || pr == kNone || po == kNone) return false;
+  // Lattice coordinates with y pointing north (rows run south), so that
+  // orientations agree with the raster frame's.
   const int64_t w = grid_.width;
-  const int64_t jx = pj % w, jy = pj / w, rx = pr % w, ry = pr / w, kx = pk % w, ky = pk / w;
-  const int64_t cross = (rx - jx) * (ky - jy) - (ry - jy) * (kx - jx);
-  const int64_t dot = (rx - jx) * (kx - rx) + (ry - jy) * (ky - ry);
-  return cross == 0 && dot > 0;
+  const int64_t ix = pi % w, iy = -int64_t(pi / w), rx = pr % w, ry = -int64_t(pr / w), ox = po % w,
+                oy = -int64_t(po / w);
+  const int64_t turn = (rx - ix) * (oy - ry) - (ry - iy) * (ox - rx);  // > 0: left, < 0: right
+  const int64_t dot = (rx - ix) * (ox - rx) + (ry - iy) * (oy - ry);
+  if (turn == 0) return dot > 0;
+  if (!opt_.cutHoleCorners || turn != -1) return false;
+  const Rect& area = opt_.cutHoleCornersInside;
+  for (uint32_t v : {inEnd, r, outEnd}) {
+    const Vec3& p = mesh_.positions[v];
+    if (!(p.x > area.xmin && p.x < area.xmax && p.y > area.ymin && p.y < area.ymax)) return false;
+  }
+  return true;
 }
 
 // Calls f(a, b, c) for every triangle the plan changes, as it would be after

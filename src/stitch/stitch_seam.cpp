@@ -229,12 +229,17 @@ std::vector<Vec3> mergeSeam(const std::vector<SeamPoint>& reference, const std::
   std::vector<char> claimed(reference.size(), 0);
   std::vector<MovedFate> fate(moved.size());
 
-  // 1. Points at exactly a reference coordinate are that reference point.
+  // 1. Points at a reference coordinate are that reference point: exactly,
+  //    or within the rounding of two cuts of the same edge (a run end where
+  //    a hole outline crosses the line is computed in each tile from that
+  //    tile's end points of the edge, which may differ by a straight
+  //    outline's simplification; run ends never slide).
   for (std::size_t i = 0; i < moved.size(); ++i) {
-    const auto it = std::lower_bound(ref.t.begin(), ref.t.end(), mov.t[i]);
-    if (it != ref.t.end() && *it == mov.t[i]) {
-      fate[i].target = static_cast<uint32_t>(it - ref.t.begin());
-      claimed[fate[i].target] = 1;
+    if (ref.t.empty()) break;
+    const uint32_t j = static_cast<uint32_t>(nearestIndex(ref.t, mov.t[i]));
+    if (std::abs(ref.t[j] - mov.t[i]) <= kSameAlongTolerance * std::max(1.0, std::abs(mov.t[i])) && !claimed[j]) {
+      fate[i].target = j;
+      claimed[j] = 1;
     }
   }
   // 2. Stitch-to-point (Figure 5's test, within the slide interval, keeping

@@ -103,11 +103,43 @@ inline double projectedArea(const TileMesh& m) {
   return a / 2;
 }
 
+// Points covered by more than one triangle seen from above, sampled on a
+// lattice of `perPixel` x `perPixel` points per pixel offset from the pixel
+// centres (so that sample points are not on lattice lines, where triangles
+// touch): 0 for a height field without overlap.
+inline int64_t overlapSamples(const TileMesh& m, const HeightGrid& g, int perPixel = 8) {
+  const GridFrame f = GridFrame::of(g);
+  const double sx = f.dx / perPixel, sy = f.dy / perPixel;
+  const double x0 = g.xs.front() + 0.3183 * sx, y0 = g.ys.back() + 0.2718 * sy;
+  const int64_t nx = int64_t(std::ceil((g.xs.back() - g.xs.front()) / sx)) + 1;
+  const int64_t ny = int64_t(std::ceil((g.ys.front() - g.ys.back()) / sy)) + 1;
+  std::vector<uint8_t> count(std::size_t(nx * ny), 0);
+  int64_t overlaps = 0;
+  for (const Tri& t : m.triangles) {
+    const Vec3 &a = m.positions[t.v[0]], &b = m.positions[t.v[1]], &c = m.positions[t.v[2]];
+    if (!(orient2d(a, b, c) > 0)) continue;
+    const int64_t i0 = std::max<int64_t>(0, int64_t(std::floor((std::min({a.x, b.x, c.x}) - x0) / sx)));
+    const int64_t i1 = std::min<int64_t>(nx - 1, int64_t(std::ceil((std::max({a.x, b.x, c.x}) - x0) / sx)));
+    const int64_t j0 = std::max<int64_t>(0, int64_t(std::floor((std::min({a.y, b.y, c.y}) - y0) / sy)));
+    const int64_t j1 = std::min<int64_t>(ny - 1, int64_t(std::ceil((std::max({a.y, b.y, c.y}) - y0) / sy)));
+    for (int64_t j = j0; j <= j1; ++j)
+      for (int64_t i = i0; i <= i1; ++i) {
+        const Vec3 p{x0 + double(i) * sx, y0 + double(j) * sy, 0};
+        if (orient2d(a, b, p) > 0 && orient2d(b, c, p) > 0 && orient2d(c, a, p) > 0 &&
+            ++count[std::size_t(j * nx + i)] == 2)
+          ++overlaps;
+      }
+  }
+  return overlaps;
+}
+
 // The height-field and border invariants of simplifyTile: no flipped or
-// zero-area triangle seen from above; the same footprint (covered pixel
-// centres and projected area, so nothing overlaps and holes stay holes);
-// every vertex inside the window, exactly on a border line when on it (to
-// 1 micrometre), corners kept.
+// zero-area triangle seen from above; nothing overlaps; the same covered
+// pixel centres (so holes stay holes and no nodata centre is covered); the
+// footprint the same or grown into holes (by triangles holding no pixel
+// centre, see SimplifyOptions::cutHoleCorners; at most half a pixel per
+// outline vertex of the input); every vertex inside the window, exactly on
+// a border line when on it (to 1 micrometre), corners kept.
 inline void expectTileInvariants(const TileMesh& in, const TileMesh& out, const HeightGrid& g) {
   int64_t flipped = 0;
   for (const Tri& t : out.triangles)
@@ -123,7 +155,10 @@ inline void expectTileInvariants(const TileMesh& in, const TileMesh& out, const 
   }
   EXPECT_EQ(slivers, 0) << "triangles thinner than 1e-4 pixel seen from above";
   const double ain = projectedArea(in), aout = projectedArea(out);
-  EXPECT_NEAR(aout, ain, 1e-9 * ain) << "footprint area changed";
+  EXPECT_GE(aout, ain - 1e-9 * ain) << "footprint shrank";
+  EXPECT_LE(aout, ain + 0.5 * GridFrame::of(g).dx * GridFrame::of(g).dy * double(in.positions.size()))
+      << "footprint grew by more than half a pixel per vertex";
+  EXPECT_EQ(overlapSamples(out, g), 0) << "triangles overlap seen from above";
   EXPECT_TRUE(coverage(in, g) == coverage(out, g)) << "covered pixel centres changed (holes or borders moved)";
   const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
   for (const Vec3& p : out.positions) {

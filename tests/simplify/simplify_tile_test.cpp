@@ -78,6 +78,7 @@ TEST(SimplifyTile, StraightHoleOutlinesSimplifyAndKeepTheFootprint) {
     SCOPED_TRACE(slide ? "borders slide" : "borders locked");
     SimplifyOptions o = errorMode(0.01);
     o.bordersSlide = slide;
+    o.cutHoleCorners = false;  // see HoleCornersBentIntoTheHole... for the corners
     const TileMesh out = simplifyTile(g, in, o);
     expectTileInvariants(in, out, g);
     EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.01);
@@ -109,6 +110,68 @@ TEST(SimplifyTile, DiagonalHoleOutlinesKeepTheFootprintOnUnevenCentres) {
     expectTileInvariants(in, out, g);
     EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.01);
   }
+}
+
+TEST(SimplifyTile, HoleCornersBentIntoTheHoleAreCutOverTrianglesWithoutCentres) {
+  // A nodata rectangle turned by atan(1/3) in a tilted plane: its grid-mesh
+  // outline is a staircase of axis and diagonal steps. Corners bent into the hole go
+  // where the triangle they cut off holds no pixel centre, so the outline
+  // keeps fewer vertices than with the polygon kept exactly; the covered
+  // pixel centres stay the same and nothing overlaps either way.
+  const HeightGrid g = makeGrid(50, 50, 0.5, [](int i, int j) {
+    // A rectangle turned by atan(1/3): its outline is a staircase.
+    const double u = (3.0 * (i - 24) + (j - 26)) / std::sqrt(10.0), v = (-(i - 24) + 3.0 * (j - 26)) / std::sqrt(10.0);
+    if (std::fabs(u) < 11 && std::fabs(v) < 5) return NAN;
+    return float(0.25 * i - 0.125 * j + 7.0);
+  });
+  const TileMesh in = buildGridMesh(g);
+  auto outlineVertices = [&](const TileMesh& m) {
+    int n = 0;
+    for (const Vec3& p : m.positions) {
+      const double i = p.x / 0.5 - 0.5, j = (50 * 0.5 - p.y) / 0.5 - 0.5;
+      n += (i - 24) * (i - 24) + (j - 26) * (j - 26) < 15 * 15;
+    }
+    return n;
+  };
+  int kept[2] = {0, 0};
+  for (bool cut : {false, true}) {
+    SCOPED_TRACE(cut ? "corners cut" : "outline kept");
+    SimplifyOptions o = errorMode(0.01);
+    o.cutHoleCorners = cut;
+    const TileMesh out = simplifyTile(g, in, o);
+    expectTileInvariants(in, out, g);
+    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.01);
+    kept[cut] = outlineVertices(out);
+    if (!cut) EXPECT_NEAR(test::projectedArea(out), test::projectedArea(in), 1e-9 * test::projectedArea(in));
+    else EXPECT_GT(test::projectedArea(out), test::projectedArea(in) + 1.0) << "no corner was cut";
+  }
+  EXPECT_LT(kept[1], kept[0] * 3 / 4) << kept[1] << " outline vertices with cuts, " << kept[0] << " without";
+  // Only inside cutHoleCornersInside: the west half of the window holds
+  // about half the hole; there the outline is cut, elsewhere it is kept.
+  SimplifyOptions o = errorMode(0.01);
+  o.cutHoleCornersInside = {0.0, 0.0, 12.0, 25.0};
+  const TileMesh half = simplifyTile(g, in, o);
+  expectTileInvariants(in, half, g);
+  const int halfKept = outlineVertices(half);
+  EXPECT_GT(halfKept, kept[1]);
+  EXPECT_LT(halfKept, kept[0]);
+  o.cutHoleCornersInside = {0.0, 0.0, 1.0, 1.0};
+  EXPECT_TRUE(simplifyTile(g, in, o).triangles == [&] {
+    SimplifyOptions k = errorMode(0.01);
+    k.cutHoleCorners = false;
+    return simplifyTile(g, in, k).triangles;
+  }()) << "a cut outside the rectangle";
+}
+
+TEST(SimplifyTile, OverlapCheckSeesTrianglesOverlapping) {
+  // The invariant check itself: two triangles overlapping seen from above.
+  const HeightGrid g = makeGrid(8, 8, 1.0, [](int, int) { return 0.0f; });
+  TileMesh m;
+  m.positions = {{0.5, 0.5, 0}, {6.5, 0.5, 0}, {0.5, 6.5, 0}, {1.5, 1.5, 0}, {7.5, 1.5, 0}, {1.5, 7.5, 0}};
+  m.triangles = {{{0, 1, 2}}};
+  EXPECT_EQ(test::overlapSamples(m, g), 0);
+  m.triangles.push_back({{3, 4, 5}});
+  EXPECT_GT(test::overlapSamples(m, g), 0);
 }
 
 TEST(SimplifyTile, MeasureVerticalErrorIsExact) {
@@ -259,13 +322,14 @@ TEST(SimplifyTile, ColourEdgeOnFlatGroundSurvives) {
 // every vertex as without it, the heights of border and locked vertices
 // unchanged, and a lower (never higher) RMSE; in error mode the bound still
 // holds. Random scenes with and without holes, and the real DSMs where
-// present.
-void expectRefitOnlyLowersRmse(const HeightGrid& g, const std::string& name) {
+// present. `ratio` leaves free vertices to refit (the random holes' outlines
+// alone take more than 1 % of the grid's triangles).
+void expectRefitOnlyLowersRmse(const HeightGrid& g, const std::string& name, double ratioTarget = 0.01) {
   const TileMesh in = buildGridMesh(g);
   for (bool ratio : {true, false}) {
-    SCOPED_TRACE(name + (ratio ? ", ratio 0.01" : ", max-error 0.2"));
+    SCOPED_TRACE(name + (ratio ? ", ratio " + std::to_string(ratioTarget) : ", max-error 0.2"));
     SimplifyOptions with;
-    if (ratio) with.ratio = 0.01;
+    if (ratio) with.ratio = ratioTarget;
     else with.maxError = 0.2;
     SimplifyOptions without = with;
     without.ratioRefitPasses = 0;
@@ -295,7 +359,7 @@ TEST(SimplifyTile, HeightRefitOnlyLowersRmse) {
   for (uint32_t seed = 1; seed <= 3; ++seed)
     for (bool holes : {false, true})
       expectRefitOnlyLowersRmse(test::scene(seed, 150 + 20 * seed, 140, holes),
-                                "seed " + std::to_string(seed) + (holes ? " holes" : ""));
+                                "seed " + std::to_string(seed) + (holes ? " holes" : ""), holes ? 0.05 : 0.01);
 }
 
 TEST(SimplifyTile, HeightRefitOnlyLowersRmseOnRealDsms) {

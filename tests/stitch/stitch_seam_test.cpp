@@ -208,6 +208,23 @@ TEST(StitchSeam, OnlyOverlappingRunsAreStitched) {
   EXPECT_EQ(test::countFlipped(east), 0);
 }
 
+TEST(StitchSeam, RunEndsARoundingErrorApartAreOnePoint) {
+  // Where a hole meets the cut line both tiles end their run where the same
+  // outline edge crosses it, computed from that edge's own end points in
+  // each tile: the two crossings can differ in the last bits. They are one
+  // point (run ends never slide, so a rounding difference must not make two
+  // seam points a nanometre apart).
+  const double a = 1.0, b = std::nextafter(std::nextafter(1.0, 2.0), 2.0);
+  TileMesh west = strip({a, 2, 3}, {1, 1, 1}, true);
+  TileMesh east = strip({b, 2, 3}, {1, 1, 1}, false);
+  const auto ref = extractSeamSide(west, kLine), mov = extractSeamSide(east, kLine);
+  const auto merged = mergeSeam(ref, mov, StitchOptions{0.05});
+  EXPECT_EQ(merged, positionsOf(ref));
+  applySeam(east, kLine, merged);
+  EXPECT_EQ(positionsOf(extractSeamSide(east, kLine)), positionsOf(ref));
+  EXPECT_EQ(test::countFlipped(east), 0);
+}
+
 TEST(StitchSeam, ApplyInterpolatesColoursOfInsertedPoints) {
   TileMesh east = strip({0, 2}, {0, 0}, false);
   east.colors.assign(east.positions.size(), Rgb{});

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
@@ -25,6 +26,7 @@ namespace landmesh {
 enum class SimplifyMethod { kImproved, kPlainHeap };
 
 struct SimplifyOptions {
+  static constexpr double kUnbounded = std::numeric_limits<double>::infinity();
   // Upper bound (metres) on the vertical distance between the simplified
   // surface and the height of every valid sampled pixel centre of the window
   // that the grid mesh covers: |z_mesh(x_i, y_j) - z_ij| <= maxError for
@@ -49,10 +51,25 @@ struct SimplifyOptions {
   int minPlanarRegion = 64;       // pixels
   SimplifyMethod method = SimplifyMethod::kImproved;
   // When false, every mesh boundary vertex is locked: window-border
-  // vertices do not slide along their border line, nor hole-outline
-  // vertices along a straight outline (3D Tiles parents, whose border is
+  // vertices do not slide along their border line, nor do hole-outline
+  // vertices go (where the outline runs straight or a corner is cut, see
+  // cutHoleCorners) (3D Tiles parents, whose border is
   // simplified beforehand, see lod/border_lines.hpp).
   bool bordersSlide = true;
+  // Hole outlines (with bordersSlide, evenly spaced centres): besides the
+  // vertices where an outline runs straight, a corner bent into the hole
+  // goes when the triangle it cuts off holds no pixel centre but its own
+  // three vertices (the mesh then grows into the hole by that triangle,
+  // less than a pixel wide, covering no nodata centre). False keeps the
+  // outline polygon exactly. (Ratio 0.5 %: Montpellier with holes RMSE
+  // 2.945 -> 2.476 m; Bresse with holes 966 -> 908 triangles; max-error
+  // 0.5 m: -0.3 to -1.3 % triangles.)
+  bool cutHoleCorners = true;
+  // Corners are cut only where the triangle lies strictly inside this
+  // rectangle (metres, the raster frame). The pipeline passes the tile's
+  // core: two neighbour windows then keep the grid mesh's outline along
+  // the cut line between them, and their holes meet there exactly.
+  Rect cutHoleCornersInside{-kUnbounded, -kUnbounded, kUnbounded, kUnbounded};
   // Bulk stage (kImproved only): before the heap, the grid mesh is replaced
   // by a coarse mesh whose vertical error is at most predecimateFraction *
   // maxError (error mode) or predecimateRatioError metres (ratio mode, where
@@ -128,9 +145,12 @@ struct SimplifyStats {
 // degenerate seen from above; vertices on the window's border lines
 // (x == grid.xs.front()/back(), y == grid.ys.front()/back()) stay on the
 // same line(s) (corners stay put; with !bordersSlide every mesh boundary
-// vertex stays put); nodata holes stay holes, with the same outline
-// polygon (a vertex on a hole outline goes only where the outline runs
-// straight through it) and the same covered pixel centres. Deterministic:
+// vertex stays put); nodata holes stay holes: the covered pixel centres
+// (valid and nodata) are exactly those of the grid mesh, and the footprint
+// only grows, into holes, by triangles holding no pixel centre but their
+// corners (a hole-outline vertex goes only where the outline runs straight
+// through it, or, with cutHoleCorners, where it cuts such a triangle off a
+// corner bent into the hole); nothing overlaps seen from above. Deterministic:
 // the same input gives the same output bytes on any thread. Never throws
 // except on allocation failure.
 TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyOptions& options,

@@ -64,6 +64,9 @@ struct SeamPoint {
 inline constexpr double kSlideMinAreaRatio = 0.1;
 // Metres: the largest slide of a point next to another boundary.
 inline constexpr double kNearBoundaryNudge = 1e-3;
+// Relative to max(1 m, |coordinate|): two seam points closer than this along
+// the line are the same point (the rounding of two cuts of one edge).
+inline constexpr double kSameAlongTolerance = 1e-12;
 
 // The boundary vertices of `mesh` lying exactly on `line`, sorted by their
 // coordinate along it (ties by vertex index). Only vertices on boundary
