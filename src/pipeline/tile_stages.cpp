@@ -96,9 +96,11 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
     const TileKey k = r.key;
     const Rect core = ctx.coreGround(k);
     const CutSides sides = ctx.cutSides(k);
-    // Snap within 5e-5 pixel: half the simplifier's smallest triangle height.
+    // Snap within 5e-5 pixel: half the simplifier's smallest triangle height;
+    // seam points 1e-3 pixel apart become one.
     const GridFrame frame = GridFrame::of(tile.grid);
-    TileMesh cut = cutToCore(tile.mesh, core, sides, 5e-5 * std::min(frame.dx, frame.dy));
+    const double pixel = std::min(frame.dx, frame.dy);
+    TileMesh cut = cutToCore(tile.mesh, core, sides, 5e-5 * pixel, 1e-3 * pixel);
     pinSeamEnds(cut, tile.grid, core, sides);
     r.trianglesOut = static_cast<int64_t>(cut.triangles.size());
     const bool has[4] = {sides.west, sides.east, sides.north, sides.south};
