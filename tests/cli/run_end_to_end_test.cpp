@@ -75,6 +75,47 @@ TEST(RunEndToEnd, BresseSimplifiedIsWatertightAndWithinError) {
   EXPECT_LT(e.textureMeanAbs, 8.0);
 }
 
+// preview.png: the textured tiles seen from above, on the raster's extent:
+// where it is not black (nodata) it shows the orthophoto.
+TEST(RunEndToEnd, PreviewShowsTheOrthophotoSeenFromAbove) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  auto out = test::tempDir("bresse_preview");
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho +
+                             " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  GDALAllRegister();
+  auto read = [](const std::string& path, int w, int h, std::vector<uint8_t>* rgb) {
+    GDALDatasetH ds = GDALOpen(path.c_str(), GA_ReadOnly);
+    if (!ds || GDALGetRasterCount(ds) < 3) return false;
+    if (w == 0) w = GDALGetRasterXSize(ds), h = GDALGetRasterYSize(ds);
+    rgb->assign(std::size_t(w) * h * 3, 0);
+    int bands[3] = {1, 2, 3};
+    const bool ok = GDALDatasetRasterIO(ds, GF_Read, 0, 0, GDALGetRasterXSize(ds), GDALGetRasterYSize(ds), rgb->data(),
+                                        w, h, GDT_Byte, 3, bands, 3, 3 * w, 1) == CE_None;
+    GDALClose(ds);
+    return ok;
+  };
+  GDALDatasetH p = GDALOpen((out / "preview.png").string().c_str(), GA_ReadOnly);
+  ASSERT_NE(p, nullptr);
+  const int w = GDALGetRasterXSize(p), h = GDALGetRasterYSize(p);
+  GDALClose(p);
+  // Bresse: 200 x 126 pixels of 0.5 m; the preview keeps that aspect.
+  EXPECT_NEAR(double(w) / h, 200.0 / 126.0, 0.02);
+  std::vector<uint8_t> shown, photo;
+  ASSERT_TRUE(read((out / "preview.png").string(), 0, 0, &shown));
+  ASSERT_TRUE(read(ortho, w, h, &photo));
+  int64_t lit = 0;
+  double diff = 0;
+  for (std::size_t k = 0; k < shown.size(); k += 3) {
+    if (shown[k] + shown[k + 1] + shown[k + 2] == 0) continue;
+    ++lit;
+    for (int c = 0; c < 3; ++c) diff += std::abs(int(shown[k + c]) - int(photo[k + c]));
+  }
+  EXPECT_GT(lit, int64_t(w) * h * 3 / 4) << "most of the preview should be painted";
+  EXPECT_LT(diff / (3.0 * double(lit)), 25.0) << "the preview should look like the orthophoto";
+}
+
 TEST(RunEndToEnd, ReportHasTheContractFields) {
   LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
   auto out = test::tempDir("bresse_report");
