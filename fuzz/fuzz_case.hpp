@@ -453,6 +453,7 @@ class Runner {
     if (std::string f = checkMesh(mesh, t.grid, "buildGridMesh " + tn); !f.empty()) return f;
     if (c_.mode != Mode::kGridOnly) {
       SimplifyOptions o = c_.simplify;
+      o.cutHoleCornersInside = t.core;  // as the pipeline
       mesh = simplifyTile(t.grid, std::move(mesh), o);
       if (std::string f = checkMesh(mesh, t.grid, "simplifyTile " + tn); !f.empty()) return f;
       // The pipeline's entry point, which builds no grid mesh where it can.
@@ -462,7 +463,8 @@ class Runner {
         if (std::string f = checkError(mesh, t.grid, all, "simplifyTile " + tn); !f.empty()) return f;
       }
     }
-    t.cut = cutToCore(mesh, t.core, t.sides);
+    const double pixel = c_.pixel * static_cast<double>(c_.tiling.sampling);
+    t.cut = cutToCore(mesh, t.core, t.sides, kCutSnapPixels * pixel, kCutMergeGapPixels * pixel);
     if (std::string f = checkMesh(t.cut, t.grid, "cutToCore " + tn); !f.empty()) return f;
     pinSeamEnds(t.cut, t.grid, t.core, t.sides);
     if (std::string f = checkMesh(t.cut, t.grid, "pinSeamEnds " + tn); !f.empty()) return f;

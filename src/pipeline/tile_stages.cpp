@@ -100,7 +100,7 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
     // seam points 1e-3 pixel apart become one.
     const GridFrame frame = GridFrame::of(tile.grid);
     const double pixel = std::min(frame.dx, frame.dy);
-    TileMesh cut = cutToCore(tile.mesh, core, sides, 5e-5 * pixel, 1e-3 * pixel);
+    TileMesh cut = cutToCore(tile.mesh, core, sides, kCutSnapPixels * pixel, kCutMergeGapPixels * pixel);
     pinSeamEnds(cut, tile.grid, core, sides);
     r.trianglesOut = static_cast<int64_t>(cut.triangles.size());
     const bool has[4] = {sides.west, sides.east, sides.north, sides.south};

@@ -46,4 +46,9 @@ struct CutSides {
 TileMesh cutToCore(const TileMesh& mesh, const Rect& core, CutSides sides, double snap = 0.0,
                    double mergeGap = 0.0);
 
+// The pipeline's snap and mergeGap, in sampled pixels (multiply by the
+// smaller side of a sampled pixel in metres).
+inline constexpr double kCutSnapPixels = 5e-5;
+inline constexpr double kCutMergeGapPixels = 1e-3;
+
 }  // namespace landmesh
