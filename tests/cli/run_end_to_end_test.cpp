@@ -61,29 +61,9 @@ TEST(RunEndToEnd, BresseGridMeshIsWatertightTexturedAndExact) {
   EXPECT_LT(e.textureWorstTileMeanAbs, 10.0);
 }
 
-TEST(RunEndToEnd, BresseSimplifiedIsWatertightAndWithinError) {
-  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
-  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
-  auto out = test::tempDir("bresse_simplified");
-  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho +
-                             " --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EvalReport e = evaluate(out, dsm, ortho);
-  expectWatertightHeightField(e);
-  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
-  EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 4);
-  EXPECT_LT(e.textureMeanAbs, 8.0);
-}
-
 // preview.png: the textured tiles seen from above, on the raster's extent:
 // where it is not black (nodata) it shows the orthophoto.
-TEST(RunEndToEnd, PreviewShowsTheOrthophotoSeenFromAbove) {
-  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
-  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
-  auto out = test::tempDir("bresse_preview");
-  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho +
-                             " --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
+void expectPreviewShowsBresseOrtho(const std::filesystem::path& out, const std::string& ortho) {
   GDALAllRegister();
   auto read = [](const std::string& path, int w, int h, std::vector<uint8_t>* rgb) {
     GDALDatasetH ds = GDALOpen(path.c_str(), GA_ReadOnly);
@@ -114,6 +94,21 @@ TEST(RunEndToEnd, PreviewShowsTheOrthophotoSeenFromAbove) {
   }
   EXPECT_GT(lit, int64_t(w) * h * 3 / 4) << "most of the preview should be painted";
   EXPECT_LT(diff / (3.0 * double(lit)), 25.0) << "the preview should look like the orthophoto";
+}
+
+TEST(RunEndToEnd, BresseSimplifiedIsWatertightAndWithinError) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  auto out = test::tempDir("bresse_simplified");
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho +
+                             " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EvalReport e = evaluate(out, dsm, ortho);
+  expectWatertightHeightField(e);
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 4);
+  EXPECT_LT(e.textureMeanAbs, 8.0);
+  expectPreviewShowsBresseOrtho(out, ortho);
 }
 
 TEST(RunEndToEnd, ReportHasTheContractFields) {
