@@ -161,8 +161,8 @@ void snapToLines(TileMesh& mesh, const double lines[4], const bool active[4], do
 }
 
 // Merges points on the active lines into a neighbour on the same line less
-// than `gap` metres away (a boundary edge collapse along the line): ends of
-// a line's points and points on two lines (core corners) stay; a merge is
+// than `gap` metres away (a boundary edge collapse along the line): the ends
+// of the line's runs and points on two lines (core corners) stay; a merge is
 // made only where the edge is there, the link condition holds (no edge
 // doubled) and no remaining triangle loses its counter-clockwise
 // orientation.
@@ -240,8 +240,17 @@ void mergeCloseLinePoints(TileMesh& mesh, const double lines[4], const bool acti
     std::sort(verts.begin(), verts.end(), [&](uint32_t a, uint32_t b) {
       return along(a) != along(b) ? along(a) < along(b) : a < b;
     });
+    auto linked = [&](uint32_t u, uint32_t v) {
+      for (uint32_t t : trisOf[u])
+        if (alive[t] && has(t, v)) return true;
+      return false;
+    };
+    // Run ends (next to nodata, or the line's own ends) and corners stay:
+    // the neighbour tile has the same ones, and stitching matches them
+    // exactly.
     auto fixed = [&](std::size_t i) {
       if (i == 0 || i + 1 == verts.size()) return true;
+      if (!linked(verts[i], verts[i - 1]) || !linked(verts[i], verts[i + 1])) return true;
       const Vec3& p = mesh.positions[verts[i]];
       for (int j = 0; j < 4; ++j)
         if (j != k && active[j] && onLine(p, j)) return true;

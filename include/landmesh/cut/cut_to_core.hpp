@@ -38,8 +38,8 @@ struct CutSides {
 // triangle can flip.
 // After cutting, a point on an active line less than `mergeGap` metres from
 // its neighbour on the line is merged into it (the boundary edge between
-// them collapses; the line's first and last points and the core corners
-// stay; never where an edge would be doubled or a triangle would flip):
+// them collapses; the ends of the line's runs (next to nodata) and the
+// core corners stay; never where an edge would be doubled or a triangle would flip):
 // edges passing a fraction of a millimetre from a core corner would
 // otherwise leave clusters of seam points there, which stitching joins into
 // triangles of almost no area. The pipeline passes 1e-3 pixel.
