@@ -237,7 +237,9 @@ std::vector<Vec3> mergeSeam(const std::vector<SeamPoint>& reference, const std::
   for (std::size_t i = 0; i < moved.size(); ++i) {
     if (ref.t.empty()) break;
     const uint32_t j = static_cast<uint32_t>(nearestIndex(ref.t, mov.t[i]));
-    if (std::abs(ref.t[j] - mov.t[i]) <= kSameAlongTolerance * std::max(1.0, std::abs(mov.t[i])) && !claimed[j]) {
+    const bool exact = ref.t[j] == mov.t[i];
+    if (exact || (std::abs(ref.t[j] - mov.t[i]) <= kSameAlongTolerance * std::max(1.0, std::abs(mov.t[i])) &&
+                  !claimed[j])) {
       fate[i].target = j;
       claimed[j] = 1;
     }
