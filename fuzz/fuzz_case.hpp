@@ -464,7 +464,7 @@ class Runner {
       }
     }
     const double pixel = c_.pixel * static_cast<double>(c_.tiling.sampling);
-    t.cut = cutToCore(mesh, t.core, t.sides, kCutSnapPixels * pixel, kCutMergeGapPixels * pixel);
+    t.cut = cutToCore(mesh, t.core, t.sides, kCutSnapPixels * pixel);
     if (std::string f = checkMesh(t.cut, t.grid, "cutToCore " + tn); !f.empty()) return f;
     pinSeamEnds(t.cut, t.grid, t.core, t.sides);
     if (std::string f = checkMesh(t.cut, t.grid, "pinSeamEnds " + tn); !f.empty()) return f;

@@ -1,11 +1,9 @@
 #include "landmesh/cut/cut_to_core.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
 #include <unordered_map>
-#include <vector>
 
 namespace landmesh {
 namespace {
@@ -160,138 +158,7 @@ void snapToLines(TileMesh& mesh, const double lines[4], const bool active[4], do
   mesh.positions = std::move(moved);
 }
 
-// Merges points on the active lines into a neighbour on the same line less
-// than `gap` metres away (a boundary edge collapse along the line): the ends
-// of the line's runs and points on two lines (core corners) stay; a merge is
-// made only where the edge is there, the link condition holds (no edge
-// doubled) and no remaining triangle loses its counter-clockwise
-// orientation.
-void mergeCloseLinePoints(TileMesh& mesh, const double lines[4], const bool active[4], double gap) {
-  std::unordered_map<uint32_t, std::vector<uint32_t>> trisOf;  // vertices on an active line
-  auto onLine = [&](const Vec3& p, int k) { return (k < 2 ? p.x : p.y) == lines[k]; };
-  auto onAnyLine = [&](const Vec3& p) {
-    for (int k = 0; k < 4; ++k)
-      if (active[k] && onLine(p, k)) return true;
-    return false;
-  };
-  for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    for (uint32_t v : mesh.triangles[t].v)
-      if (onAnyLine(mesh.positions[v])) trisOf[v].push_back(t);
-  if (trisOf.empty()) return;
-  std::vector<char> alive(mesh.triangles.size(), 1);
-  auto has = [&](uint32_t t, uint32_t v) {
-    const Tri& tr = mesh.triangles[t];
-    return tr.v[0] == v || tr.v[1] == v || tr.v[2] == v;
-  };
-  auto neighbours = [&](uint32_t v, std::vector<uint32_t>& out) {
-    out.clear();
-    for (uint32_t t : trisOf[v])
-      if (alive[t])
-        for (uint32_t u : mesh.triangles[t].v)
-          if (u != v) out.push_back(u);
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  };
-  // Collapses m onto r when that is valid; true when done.
-  std::vector<uint32_t> nm, nr, common;
-  auto tryMerge = [&](uint32_t m, uint32_t r) {
-    int shared = 0;
-    std::vector<uint32_t> apices;
-    for (uint32_t t : trisOf[m]) {
-      if (!alive[t] || !has(t, r)) continue;
-      ++shared;
-      for (uint32_t u : mesh.triangles[t].v)
-        if (u != m && u != r) apices.push_back(u);
-    }
-    if (shared != 1) return false;  // not a boundary edge on the line
-    neighbours(m, nm);
-    neighbours(r, nr);
-    common.clear();
-    std::set_intersection(nm.begin(), nm.end(), nr.begin(), nr.end(), std::back_inserter(common));
-    if (common != apices) return false;
-    for (uint32_t t : trisOf[m]) {
-      if (!alive[t] || has(t, r)) continue;
-      Vec3 p[3];
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t u = mesh.triangles[t].v[k];
-        p[k] = mesh.positions[u == m ? r : u];
-      }
-      if (!(orient2d(p[0], p[1], p[2]) > 0)) return false;
-    }
-    for (uint32_t t : trisOf[m]) {
-      if (!alive[t]) continue;
-      if (has(t, r)) {
-        alive[t] = 0;
-        continue;
-      }
-      for (uint32_t& u : mesh.triangles[t].v)
-        if (u == m) u = r;
-      trisOf[r].push_back(t);
-    }
-    trisOf[m].clear();
-    return true;
-  };
-  // One pass over line k's clusters; true when something merged.
-  auto mergeOnLine = [&](int k) {
-    auto along = [&](uint32_t v) { return k < 2 ? mesh.positions[v].y : mesh.positions[v].x; };
-    std::vector<uint32_t> verts;
-    for (const auto& [v, tris] : trisOf)
-      if (!tris.empty() && onLine(mesh.positions[v], k)) verts.push_back(v);
-    std::sort(verts.begin(), verts.end(), [&](uint32_t a, uint32_t b) {
-      return along(a) != along(b) ? along(a) < along(b) : a < b;
-    });
-    auto linked = [&](uint32_t u, uint32_t v) {
-      for (uint32_t t : trisOf[u])
-        if (alive[t] && has(t, v)) return true;
-      return false;
-    };
-    // Run ends (next to nodata, or the line's own ends) and corners stay:
-    // the neighbour tile has the same ones, and stitching matches them
-    // exactly.
-    auto fixed = [&](std::size_t i) {
-      if (i == 0 || i + 1 == verts.size()) return true;
-      if (!linked(verts[i], verts[i - 1]) || !linked(verts[i], verts[i + 1])) return true;
-      const Vec3& p = mesh.positions[verts[i]];
-      for (int j = 0; j < 4; ++j)
-        if (j != k && active[j] && onLine(p, j)) return true;
-      return false;
-    };
-    bool merged = false;
-    for (std::size_t i = 0; i < verts.size();) {
-      std::size_t j = i;
-      while (j + 1 < verts.size() && along(verts[j + 1]) - along(verts[j]) < gap) ++j;
-      // The cluster [i, j]: its fixed point (at most one), else its first.
-      std::size_t rep = i;
-      int fixedCount = 0;
-      for (std::size_t q = i; q <= j; ++q)
-        if (fixed(q)) rep = q, ++fixedCount;
-      if (j > i && fixedCount <= 1) {
-        const uint32_t r = verts[rep];
-        // Outwards from the representative, each onto it while it is the
-        // neighbour along the line and within the gap.
-        for (std::size_t q = rep; q-- > i && along(r) - along(verts[q]) < gap && tryMerge(verts[q], r);) merged = true;
-        for (std::size_t q = rep + 1; q <= j && along(verts[q]) - along(r) < gap && tryMerge(verts[q], r); ++q)
-          merged = true;
-      }
-      i = j + 1;
-    }
-    return merged;
-  };
-  // A merge on one line can make one on the other possible (near a corner):
-  // passes until none merges.
-  for (bool again = true; again;) {
-    again = false;
-    for (int k = 0; k < 4; ++k)
-      if (active[k] && mergeOnLine(k)) again = true;
-  }
-  std::vector<Tri> kept;
-  kept.reserve(mesh.triangles.size());
-  for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
-    if (alive[t]) kept.push_back(mesh.triangles[t]);
-  mesh.triangles = std::move(kept);
-}
-
-TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides, double snap, double mergeGap) {
+TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides, double snap) {
   TileMesh mesh = input;
   const HalfPlane planes[4] = {{0, core.xmin, 1.0}, {0, core.xmax, -1.0}, {1, core.ymax, -1.0}, {1, core.ymin, 1.0}};
   const bool active[4] = {sides.west, sides.east, sides.north, sides.south};
@@ -301,10 +168,6 @@ TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides, doub
   }
   for (int k = 0; k < 4; ++k) {
     if (active[k]) Clipper(mesh, planes[k]).run();
-  }
-  if (mergeGap > 0) {
-    const double lines[4] = {core.xmin, core.xmax, core.ymax, core.ymin};
-    mergeCloseLinePoints(mesh, lines, active, mergeGap);
   }
   removeUnusedVertices(mesh);
   return mesh;

@@ -96,11 +96,9 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
     const TileKey k = r.key;
     const Rect core = ctx.coreGround(k);
     const CutSides sides = ctx.cutSides(k);
-    // Snap within 5e-5 pixel: half the simplifier's smallest triangle height;
-    // seam points 1e-3 pixel apart become one.
+    // Snap within 5e-5 pixel: half the simplifier's smallest triangle height.
     const GridFrame frame = GridFrame::of(tile.grid);
-    const double pixel = std::min(frame.dx, frame.dy);
-    TileMesh cut = cutToCore(tile.mesh, core, sides, kCutSnapPixels * pixel, kCutMergeGapPixels * pixel);
+    TileMesh cut = cutToCore(tile.mesh, core, sides, kCutSnapPixels * std::min(frame.dx, frame.dy));
     pinSeamEnds(cut, tile.grid, core, sides);
     r.trianglesOut = static_cast<int64_t>(cut.triangles.size());
     const bool has[4] = {sides.west, sides.east, sides.north, sides.south};

@@ -86,57 +86,6 @@ TEST(CutToCore, VertexBesideTheLineSnapsOntoIt) {
   EXPECT_NEAR(area2(snapped), area2(plain), 1e-4);
 }
 
-// Edges through a pixel corner that is a core corner (every cell diagonal
-// there passes through it), their ends moved a few micrometres as
-// simplification moves vertices: the two cuts leave points micrometres from
-// the corner on both lines, and triangles between them of almost no area.
-// With mergeGap such points become the corner; the cut mesh stays a valid
-// height field over the same area.
-TEST(CutToCore, PointsBesideACoreCornerMergeIntoIt) {
-  const Rect core{10.0, 0.0, 20.0, 10.0};  // west and north cut: corner (10, 10)
-  const CutSides sides{true, false, true, false};
-  int clustered = 0;
-  for (unsigned seed = 1; seed <= 40; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    TileMesh m = buildGridMesh(window(0, 20, 0, 20, 20, seed));
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> jitter(-2e-5, 2e-5);
-    for (Vec3& p : m.positions)  // the window's own border stays
-      if (p.x > 0.5 && p.x < 19.5 && p.y > 0.5 && p.y < 19.5) p.x += jitter(rng), p.y += jitter(rng);
-    auto tiny = [](const TileMesh& cut) {
-      int n = 0;
-      for (const Tri& t : cut.triangles)
-        n += orient2d(cut.positions[t.v[0]], cut.positions[t.v[1]], cut.positions[t.v[2]]) < 1e-8;
-      return n;
-    };
-    const TileMesh plain = cutToCore(m, core, sides);
-    const TileMesh merged = cutToCore(m, core, sides, 0.0, 1e-3);
-    clustered += tiny(plain) > 0;
-    EXPECT_EQ(tiny(merged), 0);
-    EXPECT_NEAR(area2(merged), 2.0 * 9.5 * 9.5, 1e-6);  // centres up to x = 19.5, from y = 0.5
-    // Every directed edge once, and inner edges with their twin: valid.
-    std::set<std::pair<uint32_t, uint32_t>> directed;
-    for (const Tri& t : merged.triangles)
-      for (int k = 0; k < 3; ++k) EXPECT_TRUE(directed.insert({t.v[k], t.v[(k + 1) % 3]}).second);
-    for (const auto& [a, b] : directed) {
-      if (directed.count({b, a})) continue;
-      const Vec3 &p = merged.positions[a], &q = merged.positions[b];
-      const bool border = (p.x == 10.0 && q.x == 10.0) || (p.y == 10.0 && q.y == 10.0) ||
-                          (p.x == 19.5 && q.x == 19.5) || (p.y == 0.5 && q.y == 0.5);
-      EXPECT_TRUE(border) << "an open edge inside the core";
-    }
-    // Points on a line are at least the gap apart.
-    for (bool vertical : {true, false}) {
-      std::vector<double> along;
-      for (const Vec3& p : merged.positions)
-        if ((vertical ? p.x : p.y) == 10.0) along.push_back(vertical ? p.y : p.x);
-      std::sort(along.begin(), along.end());
-      for (std::size_t i = 1; i < along.size(); ++i) EXPECT_GE(along[i] - along[i - 1], 1e-3) << (vertical ? "x" : "y") << " = 10 at " << along[i];
-    }
-  }
-  EXPECT_GT(clustered, 0) << "no seed made a cluster at the corner: the test shows nothing";
-}
-
 TEST(CutToCore, InactiveSidesAreNotCut) {
   HeightGrid g = window(0, 10, 0, 10, 10, 2);
   TileMesh m = buildGridMesh(g);

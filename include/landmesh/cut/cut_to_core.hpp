@@ -36,19 +36,10 @@ struct CutSides {
 // (slivers; points that print as one). The pipeline passes 5e-5 pixel,
 // half the simplifier's smallest triangle height (hasMinHeight), so no
 // triangle can flip.
-// After cutting, a point on an active line less than `mergeGap` metres from
-// its neighbour on the line is merged into it (the boundary edge between
-// them collapses; the ends of the line's runs (next to nodata) and the
-// core corners stay; never where an edge would be doubled or a triangle would flip):
-// edges passing a fraction of a millimetre from a core corner would
-// otherwise leave clusters of seam points there, which stitching joins into
-// triangles of almost no area. The pipeline passes 1e-3 pixel.
-TileMesh cutToCore(const TileMesh& mesh, const Rect& core, CutSides sides, double snap = 0.0,
-                   double mergeGap = 0.0);
+TileMesh cutToCore(const TileMesh& mesh, const Rect& core, CutSides sides, double snap = 0.0);
 
-// The pipeline's snap and mergeGap, in sampled pixels (multiply by the
-// smaller side of a sampled pixel in metres).
+// The pipeline's snap, in sampled pixels (times the smaller side of a
+// sampled pixel in metres).
 inline constexpr double kCutSnapPixels = 5e-5;
-inline constexpr double kCutMergeGapPixels = 1e-3;
 
 }  // namespace landmesh
