@@ -137,8 +137,8 @@ inline int64_t overlapSamples(const TileMesh& m, const HeightGrid& g, int perPix
 // zero-area triangle seen from above; nothing overlaps; the same covered
 // pixel centres (so holes stay holes and no nodata centre is covered); the
 // footprint the same or grown into holes (by triangles holding no pixel
-// centre, see SimplifyOptions::cutHoleCorners; at most half a pixel per
-// outline vertex of the input); every vertex inside the window, exactly on
+// centre, see SimplifyOptions::cutHoleCorners: half a pixel each, so a
+// loose bound is half a pixel per input vertex); every vertex inside the window, exactly on
 // a border line when on it (to 1 micrometre), corners kept.
 inline void expectTileInvariants(const TileMesh& in, const TileMesh& out, const HeightGrid& g) {
   int64_t flipped = 0;
