@@ -1,9 +1,12 @@
 #include "landmesh/cut/cut_to_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 namespace landmesh {
 namespace {
@@ -122,6 +125,103 @@ void removeUnusedVertices(TileMesh& mesh) {
     for (uint32_t& v : t.v) v = remap[v];
 }
 
+// Metres: two seam points closer than `snap` along a line are one only when
+// their heights agree to this (a wall crossing the line keeps both).
+constexpr double kSameSeamHeight = 1e-3;
+
+// Merges runs of seam points on one cut line (axis 0: x == value, 1:
+// y == value) that lie within `snap` of each other along it, at heights
+// within kSameSeamHeight, and are joined by a boundary edge on the line:
+// the later point along the line is removed onto the earlier one (a
+// half-edge collapse of that boundary edge), or the other way round when the
+// later one is also on another active line (a core corner, which stays).
+// Skipped where the collapse would break the link condition (two
+// triangles on one edge) or turn any remaining triangle clockwise or flat.
+// The kept point keeps its position and height: the seam's profile moves
+// by at most kSameSeamHeight, its footprint by at most `snap`.
+void mergeNearSeamPoints(TileMesh& mesh, int axis, double value, const double lines[4], const bool active[4],
+                         double snap) {
+  auto on = [&](const Vec3& p) { return (axis == 0 ? p.x : p.y) == value; };
+  auto along = [&](const Vec3& p) { return axis == 0 ? p.y : p.x; };
+  auto isCorner = [&](const Vec3& p) {
+    for (int k = 0; k < 4; ++k) {
+      if (!active[k] || (k < 2) == (axis == 0)) continue;  // the lines across this one
+      if ((k < 2 ? p.x : p.y) == lines[k]) return true;
+    }
+    return false;
+  };
+  std::unordered_map<uint32_t, std::vector<uint32_t>> trisOf;  // triangles of the points on the line
+  for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (uint32_t v : mesh.triangles[t].v)
+      if (on(mesh.positions[v])) trisOf[v].push_back(t);
+  if (trisOf.size() < 2) return;
+  std::vector<uint32_t> points;
+  for (const auto& [v, ts] : trisOf) points.push_back(v);
+  std::sort(points.begin(), points.end(), [&](uint32_t a, uint32_t b) {
+    return std::make_pair(along(mesh.positions[a]), a) < std::make_pair(along(mesh.positions[b]), b);
+  });
+  std::vector<char> dead(mesh.triangles.size(), 0);
+  auto tryRemove = [&](uint32_t r, uint32_t k) {
+    std::vector<uint32_t>& rt = trisOf[r];
+    std::vector<uint32_t>& kt = trisOf[k];
+    auto has = [&](uint32_t t, uint32_t v) {
+      const Tri& tr = mesh.triangles[t];
+      return tr.v[0] == v || tr.v[1] == v || tr.v[2] == v;
+    };
+    // Link condition: the vertices r and k share are exactly the apices of
+    // the triangles on edge (r, k).
+    std::vector<uint32_t> apices, nr, nk;
+    for (uint32_t t : rt) {
+      if (dead[t]) continue;
+      for (uint32_t v : mesh.triangles[t].v) {
+        if (v == r) continue;
+        if (has(t, k)) { if (v != k) apices.push_back(v); }
+        else nr.push_back(v);
+      }
+    }
+    if (apices.empty()) return false;  // not joined by an edge: different runs
+    for (uint32_t t : kt)
+      if (!dead[t])
+        for (uint32_t v : mesh.triangles[t].v) nk.push_back(v);
+    for (uint32_t v : nr)
+      if (std::find(nk.begin(), nk.end(), v) != nk.end() && std::find(apices.begin(), apices.end(), v) == apices.end())
+        return false;
+    for (uint32_t t : rt) {
+      if (dead[t] || has(t, k)) continue;
+      Vec3 q[3];
+      for (int i = 0; i < 3; ++i) q[i] = mesh.positions[mesh.triangles[t].v[i] == r ? k : mesh.triangles[t].v[i]];
+      if (!(orient2d(q[0], q[1], q[2]) > 0)) return false;
+    }
+    for (uint32_t t : rt) {
+      if (dead[t]) continue;
+      if (has(t, k)) { dead[t] = 1; continue; }
+      for (uint32_t& v : mesh.triangles[t].v)
+        if (v == r) v = k;
+      kt.push_back(t);
+    }
+    rt.clear();
+    return true;
+  };
+  uint32_t prev = points[0];
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const uint32_t cur = points[i];
+    const Vec3 &pp = mesh.positions[prev], &pc = mesh.positions[cur];
+    if (along(pc) - along(pp) <= snap && std::fabs(pc.z - pp.z) <= kSameSeamHeight) {
+      const bool curCorner = isCorner(pc), prevCorner = isCorner(pp);
+      if (!curCorner && tryRemove(cur, prev)) continue;
+      if (curCorner && !prevCorner && tryRemove(prev, cur)) {
+        prev = cur;
+        continue;
+      }
+    }
+    prev = cur;
+  }
+  std::size_t out = 0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    if (!dead[t]) mesh.triangles[out++] = mesh.triangles[t];
+  mesh.triangles.resize(out);
+}
+
 }  // namespace
 
 // Moves vertices within `snap` of an active line onto it, except where a
@@ -168,6 +268,11 @@ TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides, doub
   }
   for (int k = 0; k < 4; ++k) {
     if (active[k]) Clipper(mesh, planes[k]).run();
+  }
+  if (snap > 0) {
+    const double lines[4] = {core.xmin, core.xmax, core.ymax, core.ymin};
+    for (int k = 0; k < 4; ++k)
+      if (active[k]) mergeNearSeamPoints(mesh, k < 2 ? 0 : 1, lines[k], lines, active, snap);
   }
   removeUnusedVertices(mesh);
   return mesh;

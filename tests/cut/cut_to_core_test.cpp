@@ -86,6 +86,40 @@ TEST(CutToCore, VertexBesideTheLineSnapsOntoIt) {
   EXPECT_NEAR(area2(snapped), area2(plain), 1e-4);
 }
 
+// Two edges of one vertex far inside the core that cross the line a few
+// nanometres apart (a sliver beyond the line, as the vertical cut leaves
+// near a core corner): the clip alone gives two seam points that close, and
+// the neighbour that takes them as stitching targets splits its boundary
+// edge there into a zero-area triangle. With `snap`, seam points closer than
+// it along the line and at the same height (to a millimetre) are one; at
+// different heights (a wall crossing the line) both stay.
+TEST(CutToCore, EdgesCrossingTheLineNanometresApartGiveOneSeamPoint) {
+  for (const double wall : {0.0, 5.0}) {
+    TileMesh m;
+    const double line = 10.0;
+    m.positions = {{5, 5, 1}, {5, 15, 2}, {5 + 2e-8, 15, 2 + wall}, {0, 15, 2}, {10, 15, 2}, {0, 5, 1}, {10, 5, 1}};
+    m.triangles = {{{0, 2, 1}}, {{0, 1, 3}}, {{0, 4, 2}}, {{0, 3, 5}}, {{0, 6, 4}}};
+    const Rect core{0.0, 0.0, 10.0, line};
+    std::vector<Vec3> onLine;
+    const TileMesh plain = cutToCore(m, core, {false, false, true, false});
+    for (const Vec3& p : plain.positions)
+      if (p.y == line) onLine.push_back(p);
+    ASSERT_EQ(onLine.size(), 6u) << "the clip alone should give the nanometre pair";
+    const TileMesh cut = cutToCore(m, core, {false, false, true, false}, 1e-5);
+    std::vector<Vec3> seam;
+    for (const Vec3& p : cut.positions)
+      if (p.y == line) seam.push_back(p);
+    std::sort(seam.begin(), seam.end(), [](const Vec3& a, const Vec3& b) { return a.x < b.x; });
+    EXPECT_EQ(seam.size(), wall > 0 ? 6u : 5u) << "wall " << wall;
+    for (std::size_t k = 0; k + 1 < seam.size(); ++k)
+      if (std::fabs(seam[k + 1].z - seam[k].z) < 1e-3)
+        EXPECT_GT(seam[k + 1].x - seam[k].x, 1e-5) << "seam points at one height closer than snap, wall " << wall;
+    for (const Tri& t : cut.triangles)
+      EXPECT_GT(orient2d(cut.positions[t.v[0]], cut.positions[t.v[1]], cut.positions[t.v[2]]), 0.0);
+    EXPECT_NEAR(area2(cut), area2(plain), 1e-6);
+  }
+}
+
 TEST(CutToCore, InactiveSidesAreNotCut) {
   HeightGrid g = window(0, 10, 0, 10, 10, 2);
   TileMesh m = buildGridMesh(g);
