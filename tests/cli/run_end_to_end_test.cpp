@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "landmesh/eval/run_evaluator.hpp"
+#include "landmesh/synth/town_generator.hpp"
 #include "landmesh/texture/texture_tile.hpp"
 #include "test_support.hpp"
 
@@ -109,6 +110,25 @@ TEST(RunEndToEnd, BresseSimplifiedIsWatertightAndWithinError) {
   EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 4);
   EXPECT_LT(e.textureMeanAbs, 8.0);
   expectPreviewShowsBresseOrtho(out, ortho);
+}
+
+// Tiny tiles on the synthetic town: at 32-pixel tiles the cut once left
+// seam points nanometres apart near a core corner (here the corner of tiles
+// 32_11 .. 33_12, whose neighbour then got a zero-area triangle: one per
+// 100 000 triangles). The whole run stays a watertight height field.
+TEST(RunEndToEnd, SyntheticTownAtTinyTilesIsWatertightWithoutSlivers) {
+  auto scene = test::tempDir("town_tiny_tiles");
+  TownOptions o;
+  o.width = 448;
+  o.height = 1120;
+  ASSERT_TRUE(writeTownGeoTiffs(o, (scene / "dsm.tif").string(), (scene / "ortho.tif").string()).isOk());
+  const std::string dsm = (scene / "dsm.tif").string();
+  auto out = test::tempDir("town_tiny_tiles_out");
+  auto r = test::runLandmesh("run --quiet --tile-size 32 --overlap 2 --dsm " + dsm + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EvalReport e = evaluate(out, dsm, "");
+  expectWatertightHeightField(e);
+  EXPECT_LE(e.maxError, 0.5);
 }
 
 TEST(RunEndToEnd, ReportHasTheContractFields) {
