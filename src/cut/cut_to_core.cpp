@@ -129,27 +129,20 @@ void removeUnusedVertices(TileMesh& mesh) {
 // their heights agree to this (a wall crossing the line keeps both).
 constexpr double kSameSeamHeight = 1e-3;
 
-// Merges runs of seam points on one cut line (axis 0: x == value, 1:
-// y == value) that lie within `snap` of each other along it, at heights
-// within kSameSeamHeight, and are joined by a boundary edge on the line:
-// the later point along the line is removed onto the earlier one (a
-// half-edge collapse of that boundary edge), or the other way round when the
-// later one is also on another active line (a core corner, which stays).
-// Skipped where the collapse would break the link condition (two
-// triangles on one edge) or turn any remaining triangle clockwise or flat.
-// The kept point keeps its position and height: the seam's profile moves
-// by at most kSameSeamHeight, its footprint by at most `snap`.
-void mergeNearSeamPoints(TileMesh& mesh, int axis, double value, const double lines[4], const bool active[4],
-                         double snap) {
+// Merges seam points on one cut line (axis 0: x == value, 1: y == value)
+// that lie within `snap` of each other along it, at heights within
+// kSameSeamHeight, and are joined by a boundary edge on the line: one is
+// removed onto the other (a half-edge collapse of that edge). A run end (a
+// point with a boundary edge off the line: a core corner, the window's
+// outer border, a nodata gap) is never the one removed; otherwise the later
+// point along the line goes. Skipped where the collapse would break the
+// link condition (two triangles on one edge) or turn a remaining triangle
+// clockwise or flat. The kept point keeps its position and height: the
+// seam's profile moves by at most kSameSeamHeight, its footprint by at most
+// `snap`.
+void mergeNearSeamPoints(TileMesh& mesh, int axis, double value, double snap) {
   auto on = [&](const Vec3& p) { return (axis == 0 ? p.x : p.y) == value; };
   auto along = [&](const Vec3& p) { return axis == 0 ? p.y : p.x; };
-  auto isCorner = [&](const Vec3& p) {
-    for (int k = 0; k < 4; ++k) {
-      if (!active[k] || (k < 2) == (axis == 0)) continue;  // the lines across this one
-      if ((k < 2 ? p.x : p.y) == lines[k]) return true;
-    }
-    return false;
-  };
   std::unordered_map<uint32_t, std::vector<uint32_t>> trisOf;  // triangles of the points on the line
   for (uint32_t t = 0; t < mesh.triangles.size(); ++t)
     for (uint32_t v : mesh.triangles[t].v)
@@ -202,14 +195,33 @@ void mergeNearSeamPoints(TileMesh& mesh, int axis, double value, const double li
     rt.clear();
     return true;
   };
+  // A boundary edge of v (on one live triangle only) that leaves the line.
+  auto isRunEnd = [&](uint32_t v) {
+    std::vector<std::pair<uint32_t, int>> edges;  // (other end, triangles on it)
+    for (uint32_t t : trisOf[v]) {
+      if (dead[t]) continue;
+      const Tri& tr = mesh.triangles[t];
+      for (int i = 0; i < 3; ++i) {
+        if (tr.v[i] != v) continue;
+        for (uint32_t w : {tr.v[(i + 1) % 3], tr.v[(i + 2) % 3]}) {
+          auto it = std::find_if(edges.begin(), edges.end(), [&](const auto& e) { return e.first == w; });
+          if (it == edges.end()) edges.push_back({w, 1});
+          else ++it->second;
+        }
+      }
+    }
+    for (const auto& [w, count] : edges)
+      if (count == 1 && !on(mesh.positions[w])) return true;
+    return false;
+  };
   uint32_t prev = points[0];
   for (std::size_t i = 1; i < points.size(); ++i) {
     const uint32_t cur = points[i];
     const Vec3 &pp = mesh.positions[prev], &pc = mesh.positions[cur];
     if (along(pc) - along(pp) <= snap && std::fabs(pc.z - pp.z) <= kSameSeamHeight) {
-      const bool curCorner = isCorner(pc), prevCorner = isCorner(pp);
-      if (!curCorner && tryRemove(cur, prev)) continue;
-      if (curCorner && !prevCorner && tryRemove(prev, cur)) {
+      if (!isRunEnd(cur)) {
+        if (tryRemove(cur, prev)) continue;
+      } else if (!isRunEnd(prev) && tryRemove(prev, cur)) {
         prev = cur;
         continue;
       }
@@ -272,7 +284,7 @@ TileMesh cutToCore(const TileMesh& input, const Rect& core, CutSides sides, doub
   if (snap > 0) {
     const double lines[4] = {core.xmin, core.xmax, core.ymax, core.ymin};
     for (int k = 0; k < 4; ++k)
-      if (active[k]) mergeNearSeamPoints(mesh, k < 2 ? 0 : 1, lines[k], lines, active, snap);
+      if (active[k]) mergeNearSeamPoints(mesh, k < 2 ? 0 : 1, lines[k], snap);
   }
   removeUnusedVertices(mesh);
   return mesh;

@@ -120,6 +120,26 @@ TEST(CutToCore, EdgesCrossingTheLineNanometresApartGiveOneSeamPoint) {
   }
 }
 
+// The end of a seam on the window's outer border (where the neighbours'
+// outlines meet the line) stays where it is when a seam point lies
+// nanometres from it: the other point goes.
+TEST(CutToCore, SeamEndOnTheWindowBorderStaysWhenAPointIsNanometresAway) {
+  TileMesh m;
+  m.positions = {{5, 5, 1}, {0, 5, 1}, {0, 15, 1}, {10 - 4e-8, 15, 1}, {10, 5, 1}, {10, 15, 1}};
+  m.triangles = {{{0, 4, 3}}, {{4, 5, 3}}, {{0, 3, 2}}, {{0, 2, 1}}};
+  const TileMesh plain = cutToCore(m, Rect{0.0, 0.0, 10.0, 10.0}, {false, false, true, false});
+  const TileMesh cut = cutToCore(m, Rect{0.0, 0.0, 10.0, 10.0}, {false, false, true, false}, 1e-5);
+  std::set<double> xs;
+  for (const Vec3& p : cut.positions)
+    if (p.y == 10.0) xs.insert(p.x);
+  ASSERT_EQ(xs.size(), 4u);
+  EXPECT_EQ(*xs.rbegin(), 10.0) << "the seam end moved";
+  EXPECT_LT(*std::next(xs.rbegin()), 8.0) << "the point beside the seam end stayed";
+  for (const Tri& t : cut.triangles)
+    EXPECT_GT(orient2d(cut.positions[t.v[0]], cut.positions[t.v[1]], cut.positions[t.v[2]]), 0.0);
+  EXPECT_NEAR(area2(cut), area2(plain), 1e-6);
+}
+
 TEST(CutToCore, InactiveSidesAreNotCut) {
   HeightGrid g = window(0, 10, 0, 10, 10, 2);
   TileMesh m = buildGridMesh(g);
