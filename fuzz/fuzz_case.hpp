@@ -454,6 +454,7 @@ class Runner {
     if (c_.mode != Mode::kGridOnly) {
       SimplifyOptions o = c_.simplify;
       o.cutHoleCornersInside = t.core;  // as the pipeline
+      o.ratioRegion = t.core;
       mesh = simplifyTile(t.grid, std::move(mesh), o);
       if (std::string f = checkMesh(mesh, t.grid, "simplifyTile " + tn); !f.empty()) return f;
       // The pipeline's entry point, which builds no grid mesh where it can.

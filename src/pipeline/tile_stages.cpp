@@ -84,6 +84,7 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   StageTimer timer(tile.result.seconds.simplify);
   SimplifyOptions options = ctx.config.simplifyOptions;
   options.cutHoleCornersInside = ctx.coreGround(tile.result.key);
+  options.ratioRegion = options.cutHoleCornersInside;  // the ratio counts what the tile keeps
   tile.mesh = simplifyGrid(tile.grid, options);
 }
 

@@ -257,7 +257,11 @@ class Simplifier {
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
   void refitHeights(int passes, double growth, double limit);
-  bool targetReached() const { return aliveTriangles_ <= targetTriangles_; }
+  bool targetReached() const { return keptEstimate_ <= targetTriangles_; }
+  // Ratio mode: triangle t's share of the count held against the target
+  // (SimplifyOptions::ratioRegion); 1 for every triangle without a region.
+  int keptWeight(uint32_t t) const;
+  void addKept(uint32_t t, int sign) { keptEstimate_ += sign * keptWeight(t); }
   TileMesh compactResult();
 
   Vec3 local(const Vec3& p) const { return {p.x - origin_.x, p.y - origin_.y, p.z - origin_.z}; }
@@ -295,6 +299,8 @@ class Simplifier {
   std::vector<TriError> triError_;  // cached errorOf per triangle (flip passes)
   VertexTriangles vt_;
   int64_t aliveTriangles_ = 0, targetTriangles_ = 0;
+  int64_t keptEstimate_ = 0;   // sum of keptWeight over the alive triangles
+  bool countRegion_ = false;   // ratio mode with a bounded ratioRegion
   mutable SimplifyStats stats_;
   // forEachNewTriangle's gathered corners; meshEpoch_ changes with every
   // change of triangles or positions.
@@ -313,6 +319,20 @@ class Simplifier {
   std::vector<std::pair<double, uint32_t>> targets_;
   std::vector<std::pair<double, double>> refitScratch_;
 };
+
+int Simplifier::keptWeight(uint32_t t) const {
+  if (!countRegion_) return 1;
+  const Rect& r = opt_.ratioRegion;
+  int inside = 0, outside = 0;
+  for (uint32_t v : mesh_.triangles[t].v) {
+    const Vec3& p = mesh_.positions[v];
+    if (p.x > r.xmin && p.x < r.xmax && p.y > r.ymin && p.y < r.ymax) ++inside;
+    else if (p.x < r.xmin || p.x > r.xmax || p.y < r.ymin || p.y > r.ymax) ++outside;
+  }
+  if (outside == 0) return 1;
+  if (inside == 0) return 0;
+  return SimplifyOptions::kRatioCrossingWeight;
+}
 
 // Per-vertex quadrics and colour moments from the planes of `source`'s
 // triangles (GH97: a third of each triangle's area to each corner). With
@@ -859,6 +879,12 @@ double Simplifier::cost(const Plan& p) const {
 void Simplifier::collapse(const Plan& p) {
   const uint32_t r = p.removed, k = p.kept;
   ++meshEpoch_;
+  if (countRegion_) {
+    for (uint32_t t : vt_.of(k)) addKept(t, -1);
+    for (uint32_t t : vt_.of(r))
+      if (!(mesh_.triangles[t].v[0] == k || mesh_.triangles[t].v[1] == k || mesh_.triangles[t].v[2] == k))
+        addKept(t, -1);
+  }
   listScratch_.clear();
   for (uint32_t t : vt_.of(k)) {
     const Tri& tr = mesh_.triangles[t];
@@ -891,6 +917,10 @@ void Simplifier::collapse(const Plan& p) {
     vt_.assign(w, ringB_);
   }
   mesh_.positions[k] = p.pos;
+  if (countRegion_)
+    for (uint32_t t : listScratch_) addKept(t, +1);
+  else
+    keptEstimate_ = aliveTriangles_;
   quadric_[k] += quadric_[r];
   color_[k].add(color_[r]);
   kind_[r] = kDead;
@@ -1165,8 +1195,10 @@ int64_t Simplifier::flipPass() {
       if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) continue;
       // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
       ++meshEpoch_;
+      if (countRegion_) addKept(t1, -1), addKept(t2, -1);
       mesh_.triangles[t1] = {{a, d, c}};
       mesh_.triangles[t2] = {{d, b, c}};
+      if (countRegion_) addKept(t1, +1), addKept(t2, +1);
       triError_[t1] = n1;
       triError_[t2] = n2;
       auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
@@ -1311,7 +1343,31 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   // 1e-4 pixel: a triangle keeps its orientation when written with 1 um
   // precision (OBJ, VRML text), and never becomes a sliver in a viewer.
   minHeight_ = 1e-4 * std::min(frame_.dx, frame_.dy);
-  targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * stats_.trianglesIn)) : 0;
+  const Rect& region = opt_.ratioRegion;
+  countRegion_ = opt_.ratio > 0 && (std::isfinite(region.xmin) || std::isfinite(region.xmax) ||
+                                    std::isfinite(region.ymin) || std::isfinite(region.ymax));
+  int64_t trianglesInRegion = stats_.trianglesIn;
+  if (countRegion_) {
+    // The pipeline's count of a tile's grid triangles: centroid in the
+    // half-open rectangle.
+    auto inRegion = [&](double x, double y) {
+      return x >= region.xmin && x < region.xmax && y > region.ymin && y <= region.ymax;
+    };
+    trianglesInRegion = 0;
+    if (fromGrid_) {
+      const uint32_t w = uint32_t(grid_.width);
+      forEachGridTriangle(grid_, [&](const Tri&, const std::array<uint32_t, 3>& p) {
+        trianglesInRegion += inRegion((grid_.xs[p[0] % w] + grid_.xs[p[1] % w] + grid_.xs[p[2] % w]) / 3.0,
+                                      (grid_.ys[p[0] / w] + grid_.ys[p[1] / w] + grid_.ys[p[2] / w]) / 3.0);
+      });
+    } else {
+      for (const Tri& t : mesh_.triangles) {
+        const Vec3 &a = mesh_.positions[t.v[0]], &b = mesh_.positions[t.v[1]], &c = mesh_.positions[t.v[2]];
+        trianglesInRegion += inRegion((a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0);
+      }
+    }
+  }
+  targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * trianglesInRegion)) : 0;
   double tick = threadCpuSeconds();
   auto lap = [&](double* into) {
     const double now = threadCpuSeconds();
@@ -1354,6 +1410,8 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   const std::size_t n = mesh_.positions.size();
   aliveTriangles_ = static_cast<int64_t>(mesh_.triangles.size());
   triAlive_.assign(mesh_.triangles.size(), 1);
+  keptEstimate_ = 0;
+  for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) addKept(t, +1);
   triError_.assign(mesh_.triangles.size(), TriError{});
   flipped_.assign(n, 0);
   witness_.assign(n, kNone);

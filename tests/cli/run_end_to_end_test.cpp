@@ -131,6 +131,30 @@ TEST(RunEndToEnd, SyntheticTownAtTinyTilesIsWatertightWithoutSlivers) {
   EXPECT_LE(e.maxError, 0.5);
 }
 
+// --ratio F keeps F of the grid's triangles, counted as the report counts
+// them (the tiles' cores, after cut and stitching): at most F, and close to
+// it where nothing (nodata outlines) holds the simplifier back. The
+// simplifier once budgeted the whole window and the run ended 12-18 % over.
+TEST(RunEndToEnd, RatioKeepsThatShareOfTheGridsTriangles) {
+  auto scene = test::tempDir("town_ratio");
+  TownOptions o;
+  o.width = o.height = 1024;
+  ASSERT_TRUE(writeTownGeoTiffs(o, (scene / "dsm.tif").string(), (scene / "ortho.tif").string()).isOk());
+  const std::string dsm = (scene / "dsm.tif").string();
+  for (const double ratio : {0.01, 0.02}) {
+    SCOPED_TRACE("ratio " + std::to_string(ratio));
+    auto out = test::tempDir("town_ratio_out");
+    auto r = test::runLandmesh("run --quiet --tile-size 256 --overlap 8 --ratio " + std::to_string(ratio) +
+                               " --dsm " + dsm + " --out " + out.string());
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+    const double kept = report["triangles_out"].get<double>() / report["triangles_in"].get<double>();
+    EXPECT_LE(kept, ratio);
+    EXPECT_GE(kept, 0.9 * ratio);
+    expectWatertightHeightField(evaluate(out, dsm, ""));
+  }
+}
+
 TEST(RunEndToEnd, ReportHasTheContractFields) {
   LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
   auto out = test::tempDir("bresse_report");

@@ -19,20 +19,8 @@ namespace {
 
 using test::expectTileInvariants;
 using test::makeGrid;
+using test::townWindow;
 using test::windowRect;
-
-// A w x w window of the synthetic town (0.2 m), optionally with nodata holes.
-HeightGrid townWindow(int w, double holeFraction) {
-  TownOptions t;
-  t.width = t.height = 4 * w;
-  t.holeFraction = holeFraction;
-  std::vector<float> z(std::size_t(w) * w);
-  renderTownHeights(t, w, w, w, w, z.data());
-  return makeGrid(w, w, 0.2, [&](int i, int j) {
-    const float v = z[std::size_t(j) * w + i];
-    return v == kTownNodata ? NAN : v;
-  });
-}
 
 // Flips keep every guarantee (bound, no flip seen from above, footprint,
 // holes, borders, determinism) and let the heap remove clearly more of a

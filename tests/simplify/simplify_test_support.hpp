@@ -18,6 +18,7 @@
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
 #include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/synth/town_generator.hpp"
 
 namespace landmesh::test {
 
@@ -33,6 +34,20 @@ inline HeightGrid makeGrid(int w, int h, double pixel, const std::function<float
   for (int i = 0; i < w; ++i) g.xs.push_back((i + 0.5) * pixel);
   for (int j = 0; j < h; ++j) g.ys.push_back((h - j - 0.5) * pixel);
   return g;
+}
+
+// A w x w window of the synthetic town (0.2 m; the town's columns and rows
+// w .. 2w - 1), optionally with nodata holes.
+inline HeightGrid townWindow(int w, double holeFraction) {
+  TownOptions t;
+  t.width = t.height = 4 * w;
+  t.holeFraction = holeFraction;
+  std::vector<float> z(std::size_t(w) * w);
+  renderTownHeights(t, w, w, w, w, z.data());
+  return makeGrid(w, w, 0.2, [&](int i, int j) {
+    const float v = z[std::size_t(j) * w + i];
+    return v == kTownNodata ? NAN : v;
+  });
 }
 
 // Reads a whole single-band DSM (nodata -> NaN) and, when orthoPath is not

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <random>
 
+#include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "simplify/simplify_test_support.hpp"
 #include "test_support.hpp"
@@ -268,6 +269,39 @@ TEST(SimplifyTile, RatioModeStopsAtTarget) {
     const int64_t target = std::llround(0.05 * double(in.triangles.size()));
     EXPECT_LE(st.trianglesOut, target);
     EXPECT_GE(st.trianglesOut, target - 2);
+  }
+}
+
+// Ratio mode with the part of the window the caller keeps (the pipeline's
+// core): the target is the share of the grid triangles in that part, and
+// what the cut keeps of the result stays within it (without the region the
+// overlap's triangles and the cut's pieces went on top: 10-18 % over in the
+// pipeline).
+TEST(SimplifyTile, RatioRegionBudgetsWhatTheCutKeeps) {
+  const HeightGrid g = test::townWindow(272, 0.0);
+  const double px = 0.2;
+  const Rect core{8 * px, 8 * px, 264 * px, 264 * px};  // on pixel edges, 8 pixels in
+  int64_t gridInCore = 0;
+  const TileMesh grid = buildGridMesh(g);
+  for (const Tri& t : grid.triangles) {
+    const Vec3 &a = grid.positions[t.v[0]], &b = grid.positions[t.v[1]], &c = grid.positions[t.v[2]];
+    const double x = (a.x + b.x + c.x) / 3, y = (a.y + b.y + c.y) / 3;
+    gridInCore += x >= core.xmin && x < core.xmax && y > core.ymin && y <= core.ymax;
+  }
+  for (double ratio : {0.01, 0.03}) {
+    SCOPED_TRACE("ratio " + std::to_string(ratio));
+    SimplifyOptions o;
+    o.ratio = ratio;
+    const TileMesh whole = simplifyGrid(g, o);
+    o.ratioRegion = core;
+    const TileMesh out = simplifyGrid(g, o);
+    test::expectTileInvariants(grid, out, g);
+    const CutSides all{true, true, true, true};
+    const double budget = ratio * double(gridInCore);
+    const auto kept = double(cutToCore(out, core, all, kCutSnapPixels * px).triangles.size());
+    EXPECT_LE(kept, budget);
+    EXPECT_GE(kept, 0.85 * budget);
+    EXPECT_GT(double(cutToCore(whole, core, all, kCutSnapPixels * px).triangles.size()), kept);
   }
 }
 

@@ -37,6 +37,18 @@ struct SimplifyOptions {
   // (maxError is then not a bound; the collapses are still ordered so that
   // the vertical error grows as slowly as possible).
   double ratio = 0.0;
+  // Ratio mode: the part of the window the caller keeps (metres, the raster
+  // frame; the pipeline passes the tile's core, which the cut keeps). The
+  // target is then ratio * the grid triangles whose centroid lies in it
+  // (x in [xmin, xmax), y in (ymin, ymax]: the pipeline's triangles_in of
+  // the tile), and the count held against it estimates the triangles the
+  // tile ends with: 1 per triangle inside the closed rectangle,
+  // kRatioCrossingWeight per triangle with corners on both sides of it (the
+  // cut keeps one or two pieces of it, stitching splits it at the
+  // neighbour's seam points), 0 outside. Unbounded (the default): every
+  // triangle counts 1 against ratio * all grid triangles.
+  Rect ratioRegion{-kUnbounded, -kUnbounded, kUnbounded, kUnbounded};
+  static constexpr int kRatioCrossingWeight = 3;
   // Weight of the colour term, in metres per unit of RGB distance (colour in
   // [0,1] per channel): a colour change of 1 costs as much as a height
   // deviation of colorWeight metres in the collapse priority. 0 disables
