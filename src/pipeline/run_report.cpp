@@ -244,7 +244,16 @@ std::string summaryLine(const RunContext& ctx, const RunTotals& totals, double s
                 static_cast<long long>(r["triangles_out"].get<int64_t>()), 100.0 * r["reduction"].get<double>(),
                 r["max_error"].get<double>(), r["rmse"].get<double>(), seconds, mpx / std::max(seconds, 1e-9),
                 peakRssMb());
-  return buf;
+  std::string line = buf;
+  // A budget the simplifier could not meet: say so rather than let a
+  // script find it out.
+  const double ratio = ctx.config.simplify ? ctx.config.simplifyOptions.ratio : 0.0;
+  const double in = double(r["triangles_in"].get<int64_t>()), out = double(r["triangles_out"].get<int64_t>());
+  if (ratio > 0 && in > 0 && out > 1.02 * ratio * in) {
+    std::snprintf(buf, sizeof buf, "; --ratio %g not reached: %.3g kept (nodata outlines stay exact)", ratio, out / in);
+    line += buf;
+  }
+  return line;
 }
 
 }  // namespace landmesh

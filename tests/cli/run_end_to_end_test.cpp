@@ -152,7 +152,22 @@ TEST(RunEndToEnd, RatioKeepsThatShareOfTheGridsTriangles) {
     EXPECT_LE(kept, ratio);
     EXPECT_GE(kept, 0.9 * ratio);
     expectWatertightHeightField(evaluate(out, dsm, ""));
+    EXPECT_EQ((r.out + r.err).find("not reached"), std::string::npos);
   }
+}
+
+// A budget below what the exact nodata outlines need is said on the
+// summary line, with the share kept.
+TEST(RunEndToEnd, UnreachableRatioIsSaid) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  auto out = test::tempDir("bresse_low_ratio");
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --ratio 0.002 --dsm " + dsm + " --out " +
+                             out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  const double kept = report["triangles_out"].get<double>() / report["triangles_in"].get<double>();
+  ASSERT_GT(kept, 0.002 * 1.02) << "Bresse's holes should need more than 0.2 % of the triangles";
+  EXPECT_NE((r.out + r.err).find("--ratio 0.002 not reached"), std::string::npos) << r.out << r.err;
 }
 
 TEST(RunEndToEnd, ReportHasTheContractFields) {
