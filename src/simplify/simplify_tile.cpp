@@ -256,9 +256,6 @@ class Simplifier {
   struct TriError { double max = -1; };  // < 0: unknown
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
-  bool tryFlip(uint32_t t1, int e, bool ordered);
-  uint32_t lastFlip_[4] = {kNone, kNone, kNone, kNone};  // the quadrilateral of the last flip
-  std::vector<uint32_t> touched_, spokeScratch_;
   void refitHeights(int passes, double growth, double limit);
   bool targetReached() const { return keptEstimate_ <= targetTriangles_; }
   // Ratio mode: triangle t's share of the count held against the target
@@ -1112,34 +1109,12 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
     ++stats_.heapCollapses;
     ++version_[p.kept];
     ++version_[p.removed];
-    touched_.clear();
-    touched_.push_back(p.kept);
-    if (onlyFlipped && opt_.fanFlips) {
-      // The spokes of the new fan (each from the triangle where it runs out
-      // of the kept vertex) get the flip passes' test at once.
-      spokeScratch_.clear();
-      for (uint32_t t : vt_.of(p.kept)) spokeScratch_.push_back(t);
-      for (uint32_t t : spokeScratch_) {
-        if (!triAlive_[t]) continue;
-        const Tri& tr = mesh_.triangles[t];
-        const int e = tr.v[0] == p.kept ? 0 : (tr.v[1] == p.kept ? 1 : 2);
-        if (tr.v[e] != p.kept) continue;
-        if (tryFlip(t, e, false)) {
-          ++stats_.edgeFlips;
-          for (uint32_t v : lastFlip_) touched_.push_back(v);
-        }
-      }
-    }
-    std::sort(touched_.begin(), touched_.end());
-    touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
-    for (uint32_t u : touched_) {
-      ringOf(u, ring);
-      for (uint32_t w : ring) {
-        if (kind_[w] == kLocked && kind_[u] == kLocked) continue;
-        const uint32_t a = std::min(w, u), b = std::max(w, u);
-        const double c = estimateEdge(a, b);
-        if (c < kInf) heap.push({float(c), a, b, version_[a] + version_[b]});
-      }
+    ringOf(p.kept, ring);
+    for (uint32_t w : ring) {
+      if (kind_[w] == kLocked && kind_[p.kept] == kLocked) continue;
+      const uint32_t a = std::min(w, p.kept), b = std::max(w, p.kept);
+      const double c = estimateEdge(a, b);
+      if (c < kInf) heap.push({float(c), a, b, version_[a] + version_[b]});
     }
   }
 }
@@ -1178,78 +1153,70 @@ int64_t Simplifier::flipPass() {
   for (uint32_t t1 = 0; t1 < nt; ++t1) {
     for (int e = 0; e < 3; ++e) {
       if (!triAlive_[t1]) break;
-      flips += tryFlip(t1, e, true);
+      const Tri tr1 = mesh_.triangles[t1];
+      const uint32_t a = tr1.v[e], b = tr1.v[(e + 1) % 3], c = tr1.v[(e + 2) % 3];
+      if (kind_[a] == kLocked || kind_[b] == kLocked) continue;
+      // The other triangle on (a, b): it runs b -> a.
+      uint32_t t2 = kNone, d = kNone;
+      int onEdge = 0;
+      for (uint32_t t : vt_.of(a)) {
+        if (t == t1 || !triAlive_[t]) continue;
+        const Tri& tr = mesh_.triangles[t];
+        for (int k = 0; k < 3; ++k)
+          if (tr.v[k] == b) {
+            ++onEdge;
+            if (tr.v[(k + 1) % 3] == a) t2 = t, d = tr.v[(k + 2) % 3];
+          }
+      }
+      if (onEdge != 1 || t2 == kNone || t2 < t1 || c == d) continue;
+      bool exists = false;
+      for (uint32_t t : vt_.of(c)) {
+        const Tri& tr = mesh_.triangles[t];
+        exists |= tr.v[0] == d || tr.v[1] == d || tr.v[2] == d;
+      }
+      if (exists) continue;
+      const Vec3& pa = mesh_.positions[a];
+      const Vec3& pb = mesh_.positions[b];
+      const Vec3& pc = mesh_.positions[c];
+      const Vec3& pd = mesh_.positions[d];
+      if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) continue;
+      auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
+        if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
+        return triError_[t];
+      };
+      const TriError& e1 = cached(t1, pa, pb, pc);
+      const TriError& e2 = cached(t2, pb, pa, pd);
+      // The flip may not raise the quadrilateral's largest error. Equal is
+      // allowed: most useful flips move a sliver off the pixel that sets the
+      // maximum elsewhere in the quadrilateral; a pass visits every edge once,
+      // so flips back and forth are bounded by the number of passes.
+      const double limit = std::max(e1.max, e2.max);
+      TriError n1, n2;
+      if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) continue;
+      // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
+      ++meshEpoch_;
+      if (countRegion_) addKept(t1, -1), addKept(t2, -1);
+      mesh_.triangles[t1] = {{a, d, c}};
+      mesh_.triangles[t2] = {{d, b, c}};
+      if (countRegion_) addKept(t1, +1), addKept(t2, +1);
+      triError_[t1] = n1;
+      triError_[t2] = n2;
+      auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
+        listScratch_.clear();
+        for (uint32_t t : vt_.of(v))
+          if (t != drop) listScratch_.push_back(t);
+        if (add != kNone) listScratch_.push_back(add);
+        vt_.assign(v, listScratch_);
+      };
+      relist(a, t2, kNone);
+      relist(b, t1, kNone);
+      relist(c, kNone, t2);
+      relist(d, kNone, t1);
+      for (uint32_t v : {a, b, c, d}) ++version_[v], flipped_[v] = 1;
+      ++flips;
     }
   }
   return flips;
-}
-
-// One edge of flipPass: edge e of t1 (v[e] -> v[e+1]). With `ordered`, an
-// edge is tested only from the lower-numbered of its two triangles (a pass
-// tests each once).
-bool Simplifier::tryFlip(uint32_t t1, int e, bool ordered) {
-  const Tri tr1 = mesh_.triangles[t1];
-  const uint32_t a = tr1.v[e], b = tr1.v[(e + 1) % 3], c = tr1.v[(e + 2) % 3];
-  if (kind_[a] == kLocked || kind_[b] == kLocked) return false;
-  // The other triangle on (a, b): it runs b -> a.
-  uint32_t t2 = kNone, d = kNone;
-  int onEdge = 0;
-  for (uint32_t t : vt_.of(a)) {
-    if (t == t1 || !triAlive_[t]) continue;
-    const Tri& tr = mesh_.triangles[t];
-    for (int k = 0; k < 3; ++k)
-      if (tr.v[k] == b) {
-        ++onEdge;
-        if (tr.v[(k + 1) % 3] == a) t2 = t, d = tr.v[(k + 2) % 3];
-      }
-  }
-  if (onEdge != 1 || t2 == kNone || (ordered && t2 < t1) || c == d) return false;
-  bool exists = false;
-  for (uint32_t t : vt_.of(c)) {
-    const Tri& tr = mesh_.triangles[t];
-    exists |= tr.v[0] == d || tr.v[1] == d || tr.v[2] == d;
-  }
-  if (exists) return false;
-  const Vec3& pa = mesh_.positions[a];
-  const Vec3& pb = mesh_.positions[b];
-  const Vec3& pc = mesh_.positions[c];
-  const Vec3& pd = mesh_.positions[d];
-  if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) return false;
-  auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
-    if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
-    return triError_[t];
-  };
-  const TriError& e1 = cached(t1, pa, pb, pc);
-  const TriError& e2 = cached(t2, pb, pa, pd);
-  // The flip may not raise the quadrilateral's largest error. Equal is
-  // allowed: most useful flips move a sliver off the pixel that sets the
-  // maximum elsewhere in the quadrilateral; a pass visits every edge once,
-  // so flips back and forth are bounded by the number of passes.
-  const double limit = std::max(e1.max, e2.max);
-  TriError n1, n2;
-  if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) return false;
-  // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
-  ++meshEpoch_;
-  if (countRegion_) addKept(t1, -1), addKept(t2, -1);
-  mesh_.triangles[t1] = {{a, d, c}};
-  mesh_.triangles[t2] = {{d, b, c}};
-  if (countRegion_) addKept(t1, +1), addKept(t2, +1);
-  triError_[t1] = n1;
-  triError_[t2] = n2;
-  auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
-    listScratch_.clear();
-    for (uint32_t t : vt_.of(v))
-      if (t != drop) listScratch_.push_back(t);
-    if (add != kNone) listScratch_.push_back(add);
-    vt_.assign(v, listScratch_);
-  };
-  relist(a, t2, kNone);
-  relist(b, t1, kNone);
-  relist(c, kNone, t2);
-  relist(d, kNone, t1);
-  for (uint32_t v : {a, b, c, d}) ++version_[v], flipped_[v] = 1;
-  lastFlip_[0] = a, lastFlip_[1] = b, lastFlip_[2] = c, lastFlip_[3] = d;
-  return true;
 }
 
 // Gauss-Seidel on the least-squares heights: for an interior vertex v the

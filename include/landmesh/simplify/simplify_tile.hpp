@@ -115,13 +115,6 @@ struct SimplifyOptions {
   int flipCycles = 6;
   int ratioFlipCycles = 3;
   double flipMinGain = 0.01;
-  // In the heap rounds that follow the flip passes: after each collapse the
-  // spokes of the kept vertex's new fan get the flip passes' test (the
-  // largest error over the quadrilateral must not grow) at once, and the
-  // edges around a flipped quadrilateral are queued again. (Town 512^2 at
-  // 0.5 m: 3264 -> 2966 triangles; at 0.5 %: RMSE 0.100 -> 0.081 m; real
-  // DSMs at 0.5 m within +0.5 % triangles.)
-  bool fanFlips = true;
   // Height refit (kImproved only): after the last collapse, Gauss-Seidel
   // passes over the interior vertices move each one vertically towards the
   // height that minimises the squared vertical error of the pixels under
