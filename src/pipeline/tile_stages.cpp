@@ -67,15 +67,7 @@ void meshStage(const RunContext& ctx, DenseTile& tile) {
   if (!ctx.config.simplify) tile.mesh = buildGridMesh(tile.grid);
   // Grid triangles of the core: those whose centroid lies in it (half-open),
   // so that the tiles' counts add up to the whole raster's grid.
-  const Rect core = ctx.coreGround(tile.result.key);
-  const HeightGrid& g = tile.grid;
-  const uint32_t w = uint32_t(g.width);
-  int64_t inCore = 0;
-  forEachGridTriangle(g, [&](const Tri&, const std::array<uint32_t, 3>& p) {
-    const double x = (g.xs[p[0] % w] + g.xs[p[1] % w] + g.xs[p[2] % w]) / 3.0;
-    const double y = (g.ys[p[0] / w] + g.ys[p[1] / w] + g.ys[p[2] / w]) / 3.0;
-    inCore += x >= core.xmin && x < core.xmax && y > core.ymin && y <= core.ymax;
-  });
+  const int64_t inCore = gridTrianglesInCore(tile.grid, ctx.coreGround(tile.result.key));
   tile.result.trianglesIn = inCore;
 }
 

@@ -1347,23 +1347,14 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   countRegion_ = opt_.ratio > 0 && (std::isfinite(region.xmin) || std::isfinite(region.xmax) ||
                                     std::isfinite(region.ymin) || std::isfinite(region.ymax));
   int64_t trianglesInRegion = stats_.trianglesIn;
-  if (countRegion_) {
-    // The pipeline's count of a tile's grid triangles: centroid in the
-    // half-open rectangle.
-    auto inRegion = [&](double x, double y) {
-      return x >= region.xmin && x < region.xmax && y > region.ymin && y <= region.ymax;
-    };
-    trianglesInRegion = 0;
+  if (countRegion_) {  // the pipeline's count of a tile's grid triangles
     if (fromGrid_) {
-      const uint32_t w = uint32_t(grid_.width);
-      forEachGridTriangle(grid_, [&](const Tri&, const std::array<uint32_t, 3>& p) {
-        trianglesInRegion += inRegion((grid_.xs[p[0] % w] + grid_.xs[p[1] % w] + grid_.xs[p[2] % w]) / 3.0,
-                                      (grid_.ys[p[0] / w] + grid_.ys[p[1] / w] + grid_.ys[p[2] / w]) / 3.0);
-      });
+      trianglesInRegion = gridTrianglesInCore(grid_, region);
     } else {
+      trianglesInRegion = 0;
       for (const Tri& t : mesh_.triangles) {
         const Vec3 &a = mesh_.positions[t.v[0]], &b = mesh_.positions[t.v[1]], &c = mesh_.positions[t.v[2]];
-        trianglesInRegion += inRegion((a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0);
+        trianglesInRegion += inCoreHalfOpen(region, (a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0);
       }
     }
   }

@@ -286,8 +286,9 @@ TEST(SimplifyTile, RatioRegionBudgetsWhatTheCutKeeps) {
   for (const Tri& t : grid.triangles) {
     const Vec3 &a = grid.positions[t.v[0]], &b = grid.positions[t.v[1]], &c = grid.positions[t.v[2]];
     const double x = (a.x + b.x + c.x) / 3, y = (a.y + b.y + c.y) / 3;
-    gridInCore += x >= core.xmin && x < core.xmax && y > core.ymin && y <= core.ymax;
+    gridInCore += inCoreHalfOpen(core, x, y);
   }
+  EXPECT_EQ(gridTrianglesInCore(g, core), gridInCore);
   for (double ratio : {0.01, 0.03}) {
     SCOPED_TRACE("ratio " + std::to_string(ratio));
     SimplifyOptions o;

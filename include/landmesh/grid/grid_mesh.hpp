@@ -65,4 +65,24 @@ void forEachGridTriangle(const HeightGrid& g, F&& f) {
   }
 }
 
+// Whether a point (metres) belongs to a tile's core counted half-open, x in
+// [xmin, xmax) and y in (ymin, ymax], so that neighbouring cores share
+// nothing: the rule by which a grid triangle (by its centroid) is a tile's.
+inline bool inCoreHalfOpen(const Rect& core, double x, double y) {
+  return x >= core.xmin && x < core.xmax && y > core.ymin && y <= core.ymax;
+}
+
+// The triangles of buildGridMesh(g) whose centroid is in `core`
+// (inCoreHalfOpen): a tile's share of the raster's grid triangles (the
+// report's triangles_in).
+inline int64_t gridTrianglesInCore(const HeightGrid& g, const Rect& core) {
+  const uint32_t w = uint32_t(g.width);
+  int64_t n = 0;
+  forEachGridTriangle(g, [&](const Tri&, const std::array<uint32_t, 3>& p) {
+    n += inCoreHalfOpen(core, (g.xs[p[0] % w] + g.xs[p[1] % w] + g.xs[p[2] % w]) / 3.0,
+                        (g.ys[p[0] / w] + g.ys[p[1] / w] + g.ys[p[2] / w]) / 3.0);
+  });
+  return n;
+}
+
 }  // namespace landmesh
