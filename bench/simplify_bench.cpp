@@ -285,8 +285,11 @@ int main(int argc, char** argv) {
   char label[64];
   auto wanted = [&](const char* m) { return ("," + methods + ",").find("," + std::string(m) + ",") != std::string::npos; };
   for (const Input& in : inputs) {
+    // Each input is a whole raster: a one-tile run, whose window border is
+    // the raster's edge, where the pipeline refits the heights too.
     SimplifyOptions improved;
     improved.ratio = ratio;
+    improved.refitBorderHeights = true;
     std::snprintf(label, sizeof label, "landmesh ratio %.3g", ratio);
     if (wanted("ratio"))
       rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), improved); }));
@@ -298,6 +301,7 @@ int main(int argc, char** argv) {
       rows.push_back(runOne(in, "meshopt_simplify", repeat, [&](const HeightGrid&, TileMesh m) { return meshoptSimplify(m, ratio); }));
     SimplifyOptions bounded;
     bounded.maxError = maxError;
+    bounded.refitBorderHeights = true;
     std::snprintf(label, sizeof label, "landmesh max-error %.3g", maxError);
     if (wanted("maxerror"))
       rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), bounded); }));
@@ -337,6 +341,7 @@ int main(int argc, char** argv) {
     for (int mode = 0; mode < 2; ++mode) {
       SimplifyOptions o;
       if (mode == 0) o.ratio = ratio; else o.maxError = maxError;
+      o.refitBorderHeights = true;
       SimplifyStats st;
       simplifyTile(in.grid, buildGridMesh(in.grid), o, &st);
       std::printf("{\"input\":\"%s\",\"mode\":\"%s\",\"after_predecimation\":%lld,\"bucket_collapses\":%lld,"
@@ -354,6 +359,7 @@ int main(int argc, char** argv) {
   if (!wireframe.empty()) {
     SimplifyOptions bounded;
     bounded.maxError = maxError;
+    bounded.refitBorderHeights = true;
     const TileMesh out = simplifyTile(inputs[0].grid, buildGridMesh(inputs[0].grid), bounded);
     if (!writeWireframe(inputs[0].grid, out, wireframe, wireframeScale)) {
       std::fprintf(stderr, "simplify_bench: cannot write %s\n", wireframe.c_str());

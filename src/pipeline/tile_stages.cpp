@@ -77,6 +77,7 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   SimplifyOptions options = ctx.config.simplifyOptions;
   options.cutHoleCornersInside = ctx.coreGround(tile.result.key);
   options.ratioRegion = options.cutHoleCornersInside;  // the ratio counts what the tile keeps
+  options.refitBorderHeights = true;  // the window border is overlap (cut away) or the raster's edge
   tile.mesh = simplifyGrid(tile.grid, options);
 }
 

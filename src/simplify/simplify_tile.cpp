@@ -236,6 +236,10 @@ class Simplifier {
   bool linkConditionHolds(uint32_t a, uint32_t b);
   bool mayRemoveOnto(uint32_t r, uint32_t k, int shared) const;
   bool mayShortenOutline(uint32_t r, uint32_t k) const;
+  // On one of the window's four border lines (the outermost pixel centres).
+  bool onWindowBorder(const Vec3& p) const {
+    return p.x == grid_.xs.front() || p.x == grid_.xs.back() || p.y == grid_.ys.front() || p.y == grid_.ys.back();
+  }
   template <class F>
   bool forEachNewTriangle(const Plan& p, F&& f) const;
   bool fanStaysValid(const Plan& p) const;
@@ -1219,9 +1223,10 @@ int64_t Simplifier::flipPass() {
   return flips;
 }
 
-// Gauss-Seidel on the least-squares heights: for an interior vertex v the
+// Gauss-Seidel on the least-squares heights: for a vertex v (see
+// SimplifyOptions::refitBorderHeights for which ones) the
 // mesh over its fan is z_mesh + dz * lambda_v (lambda_v the hat function of
-// v: 1 at v, 0 at the fan's outline), so the squared error of the fan's
+// v: 1 at v, 0 at its triangles' other vertices), so the squared error of the fan's
 // pixels is smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
 // step never raises the total (the objective is convex and the step is its
 // exact minimum along v's height) unless the clamp below shortens it;
@@ -1232,7 +1237,10 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
   std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
   for (int pass = 0; pass < passes; ++pass) {
     for (uint32_t v = 0; v < n; ++v) {
-      if (kind_[v] != kFree) continue;
+      if (kind_[v] == kDead || vt_.of(v).empty()) continue;
+      if (kind_[v] != kFree && kind_[v] != kHoleLine && !opt_.refitBorderHeights &&
+          (!opt_.bordersSlide || onWindowBorder(mesh_.positions[v])))
+        continue;
       double sumLL = 0, sumLR = 0, worst = 0;
       fan.clear();
       for (uint32_t t : vt_.of(v)) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <random>
 
 #include "landmesh/cut/cut_to_core.hpp"
@@ -404,6 +405,62 @@ TEST(SimplifyTile, HeightRefitOnlyLowersRmseOnRealDsms) {
     HeightGrid g;
     ASSERT_TRUE(test::readDsm(dsm, "", &g));
     expectRefitOnlyLowersRmse(g, dsm);
+  }
+}
+
+// Hole outlines take part in the refit (their heights only: the holes and
+// the footprint stay), and with refitBorderHeights (the pipeline's leaf
+// tiles) so does the window border; each lowers the RMSE further and the
+// error bound still holds.
+TEST(SimplifyTile, HeightRefitMovesHoleOutlinesAndOnRequestTheBorder) {
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    const HeightGrid g = test::scene(seed, 160, 150, true);
+    const TileMesh in = buildGridMesh(g);
+    const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
+    auto onBorder = [&](const Vec3& p) { return p.x == xw || p.x == xe || p.y == yn || p.y == ys; };
+    for (bool ratio : {true, false}) {
+      SCOPED_TRACE("seed " + std::to_string(seed) + (ratio ? " ratio" : " max-error"));
+      SimplifyOptions none;
+      if (ratio) none.ratio = 0.05;
+      else none.maxError = 0.2;
+      none.ratioRefitPasses = 0;
+      none.errorRefitPasses = 0;
+      SimplifyOptions inner = none, all = none;
+      inner.ratioRefitPasses = all.ratioRefitPasses = 2;
+      inner.errorRefitPasses = all.errorRefitPasses = 1;
+      all.refitBorderHeights = true;
+      const TileMesh a = simplifyTile(g, in, none), b = simplifyTile(g, in, inner), c = simplifyTile(g, in, all);
+      expectTileInvariants(in, c, g);
+      ASSERT_TRUE(a.triangles == b.triangles && a.triangles == c.triangles);
+      // Boundary vertices: on an edge of one triangle only.
+      std::map<std::pair<uint32_t, uint32_t>, int> edgeUses;
+      for (const Tri& t : a.triangles)
+        for (int k = 0; k < 3; ++k) ++edgeUses[std::minmax(t.v[k], t.v[(k + 1) % 3])];
+      std::vector<char> boundary(a.positions.size(), 0);
+      for (const auto& [e, uses] : edgeUses)
+        if (uses == 1) boundary[e.first] = boundary[e.second] = 1;
+      int outlineMoved = 0, borderMovedInner = 0, borderMovedAll = 0;
+      for (std::size_t v = 0; v < a.positions.size(); ++v) {
+        EXPECT_EQ(a.positions[v].x, c.positions[v].x);
+        EXPECT_EQ(a.positions[v].y, c.positions[v].y);
+        if (!boundary[v]) continue;
+        if (onBorder(a.positions[v])) {
+          borderMovedInner += b.positions[v].z != a.positions[v].z;
+          borderMovedAll += c.positions[v].z != a.positions[v].z;
+        } else {
+          outlineMoved += b.positions[v].z != a.positions[v].z;
+        }
+      }
+      EXPECT_GT(outlineMoved, 0) << "no hole-outline vertex was refit";
+      EXPECT_EQ(borderMovedInner, 0) << "a window-border vertex moved without refitBorderHeights";
+      EXPECT_GT(borderMovedAll, 0) << "refitBorderHeights moved no window-border vertex";
+      const Rect w = windowRect(g);
+      const double ra = measureVerticalError(a, g, w).rmse, rb = measureVerticalError(b, g, w).rmse,
+                   rc = measureVerticalError(c, g, w).rmse;
+      EXPECT_LT(rb, ra);
+      EXPECT_LE(rc, rb * 1.001);
+      if (!ratio) EXPECT_LE(measureVerticalError(c, g, w).max, 0.2);
+    }
   }
 }
 

@@ -119,8 +119,7 @@ struct SimplifyOptions {
   // passes over the interior vertices move each one vertically towards the
   // height that minimises the squared vertical error of the pixels under
   // its fan (the least-squares heights for the kept triangulation; x, y and
-  // the triangles stay, so nothing flips). Border and locked vertices keep
-  // their heights. Each step is clamped so that no pixel of the fan ends
+  // the triangles stay, so nothing flips). Each step is clamped so that no pixel of the fan ends
   // further from the surface than growth times the fan's worst error before
   // the step: in error mode growth is 1, so the maxError bound still holds;
   // in ratio mode it is ratioRefitMaxGrowth. 0 passes disable it.
@@ -133,6 +132,18 @@ struct SimplifyOptions {
   int ratioRefitPasses = 2;
   double ratioRefitMaxGrowth = 1.1;
   int errorRefitPasses = 1;
+  // The refit moves the interior and hole-outline vertices and, with
+  // bordersSlide, the other locked vertices off the window border (hole
+  // corners; x, y stay, so the footprint and the holes do). Window-border
+  // vertices (and, without bordersSlide, every boundary vertex) keep their
+  // heights unless refitBorderHeights: a 3D Tiles parent's border is shared
+  // with its neighbour; a leaf tile's window
+  // border lies in the overlap (cut away; meshWindow keeps at least one
+  // pixel of it) or on the raster's edge, so the pipeline sets it. (Ratio
+  // 0.5 %, whole inputs with their border refit: Montpellier with holes
+  // RMSE 2.476 -> 2.224 m, Bresse with holes 1.540 -> 1.203 m, town 0.100
+  // -> 0.087 m.)
+  bool refitBorderHeights = false;
 };
 
 struct SimplifyStats {
