@@ -1,4 +1,4 @@
-// Benchmark of step 3 (simplifyTile) against two references at the same
+// Benchmark of step 3 (simplifyGrid / simplifyTile) against two references at the same
 // triangle budget: meshoptimizer's meshopt_simplify (0.18) and a plain heap
 // QEM without the paper's improvements (SimplifyMethod::kPlainHeap).
 //
@@ -10,6 +10,9 @@
 // second per core (single-threaded), and how much the process's peak RSS grew
 // during the simplify call (the step's working memory on top of its input
 // mesh, which the caller already holds). A human table, then JSON lines.
+// landmesh's rows run simplifyGrid, as the pipeline does (the grid mesh's
+// triangles are read from the grid, never built); the references and the
+// plain heap start from the grid mesh, built outside their timing.
 //
 // Usage: simplify_bench [--ratio F] [--max-error M] [--town-size N]
 //                       [--data DIR] [--wireframe OUT.ppm] [--wireframe-scale S]
@@ -292,7 +295,7 @@ int main(int argc, char** argv) {
     improved.refitBorderHeights = true;
     std::snprintf(label, sizeof label, "landmesh ratio %.3g", ratio);
     if (wanted("ratio"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), improved); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, improved); }));
     SimplifyOptions plain = improved;
     plain.method = SimplifyMethod::kPlainHeap;
     if (wanted("plain"))
@@ -304,7 +307,7 @@ int main(int argc, char** argv) {
     bounded.refitBorderHeights = true;
     std::snprintf(label, sizeof label, "landmesh max-error %.3g", maxError);
     if (wanted("maxerror"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), bounded); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, bounded); }));
     // Greedy insertion alone (the bulk stage of the improved method), at the same bound and budget.
     auto greedy = [&](const HeightGrid& g, const TileMesh& m, double bound, int64_t maxTris) {
       GreedyInsertionOptions go;
@@ -343,7 +346,7 @@ int main(int argc, char** argv) {
       if (mode == 0) o.ratio = ratio; else o.maxError = maxError;
       o.refitBorderHeights = true;
       SimplifyStats st;
-      simplifyTile(in.grid, buildGridMesh(in.grid), o, &st);
+      simplifyGrid(in.grid, o, &st);
       std::printf("{\"input\":\"%s\",\"mode\":\"%s\",\"after_predecimation\":%lld,\"bucket_collapses\":%lld,"
                   "\"heap_collapses\":%lld,\"rejected\":%lld,\"edge_evaluations\":%lld,\"pixel_checks\":%lld,"
                   "\"edge_flips\":%lld,\"witness_rejects\":%lld,"
