@@ -26,6 +26,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -203,7 +204,20 @@ struct LodLevels {
   std::vector<std::vector<TileResult>> results;       // [L - 1] by tile index of level L
 };
 
-// Streams the tiles `toCompute` through the flow graph. Tiles in `finished`
+// Whether tiles stream column by column (north to south, then the next
+// column east) instead of row by row: when the raster has fewer rows of
+// tiles than columns, so that the tiles waiting for a neighbour (one row or
+// one column of them, and as many 3D Tiles pieces per level) are the
+// shorter side's; and only when the DSM and the orthophoto are stored in
+// blocks narrower than the raster (tiled GeoTIFF): a striped raster read
+// column by column would decode each strip once per column of tiles.
+static bool streamByColumns(const RunContext& ctx) {
+  auto tiled = [](const RasterInfo& r) { return r.blockWidth > 0 && r.blockWidth < r.width; };
+  return ctx.plan.Nh < ctx.plan.Nw && tiled(ctx.dsm) && (!ctx.ortho || tiled(*ctx.ortho));
+}
+
+// Streams the tiles `toCompute` (in the order they are to be read) through
+// the flow graph. Tiles in `finished`
 // (an earlier run's) that are computed only for their seams or their
 // parent are not written again; finished tiles not in `toCompute` are
 // counted as they are. Newly written tiles go to `manifest` (when
@@ -216,12 +230,10 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
   int64_t written = 0;
   SeamBoard board(ctx.plan, config.stitchOptions);
   {
-    std::size_t next = 0;
+    std::vector<char> computed(static_cast<std::size_t>(tileCount), 0);
+    for (int64_t i : toCompute) computed[static_cast<std::size_t>(i)] = 1;
     for (int64_t i = 0; i < tileCount; ++i) {
-      if (next < toCompute.size() && toCompute[next] == i) {
-        ++next;
-        continue;
-      }
+      if (computed[static_cast<std::size_t>(i)]) continue;
       board.markAbsent(ctx.plan.keyOf(i));
       totals.add(finished.at(i));
       progress.tileDone(false);
@@ -451,6 +463,11 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     }
     if (needed) toCompute.push_back(i);
   }
+  if (streamByColumns(ctx))
+    std::stable_sort(toCompute.begin(), toCompute.end(), [&](int64_t a, int64_t b) {
+      const TileKey ka = ctx.plan.keyOf(a), kb = ctx.plan.keyOf(b);
+      return ka.col != kb.col ? ka.col < kb.col : ka.row < kb.row;
+    });
 
   const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
   oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,

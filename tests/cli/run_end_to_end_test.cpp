@@ -224,6 +224,59 @@ TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCount) {
   }
 }
 
+// A copy of `src` in strips (one block per row) instead of tiles.
+std::string stripedCopy(const std::string& src, const std::filesystem::path& dst) {
+  GDALAllRegister();
+  GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
+  std::vector<std::string> args = {"-of", "GTiff", "-co", "TILED=NO"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  GDALTranslateOptions* opts = GDALTranslateOptionsNew(argv.data(), nullptr);
+  GDALDatasetH out = GDALTranslate(dst.c_str(), in, opts, nullptr);
+  GDALTranslateOptionsFree(opts);
+  EXPECT_NE(out, nullptr);
+  GDALClose(out);
+  GDALClose(in);
+  return dst.string();
+}
+
+// A raster wider than tall, stored in tiles, streams column by column: the
+// tiles waiting for a neighbour are about one column of them, not one row.
+// Striped, it streams row by row (column order would decode each strip
+// once per column). The tiles are the same bytes either way.
+TEST(RunEndToEnd, WideTiledRasterStreamsByColumnsWithTheSameTiles) {
+  auto scene = test::tempDir("town_wide");
+  TownOptions o;
+  o.width = 1280;
+  o.height = 192;
+  const std::string dsm = (scene / "dsm.tif").string(), ortho = (scene / "ortho.tif").string();
+  ASSERT_TRUE(writeTownGeoTiffs(o, dsm, ortho).isOk());
+  const std::string dsmStriped = stripedCopy(dsm, scene / "dsm_striped.tif");
+  const std::string orthoStriped = stripedCopy(ortho, scene / "ortho_striped.tif");
+  auto tiled = test::tempDir("town_wide_tiled"), striped = test::tempDir("town_wide_striped");
+  const std::string common = "run --quiet --threads 1 --tile-size 64 --overlap 4 --formats obj,glb";
+  auto a = test::runLandmesh(common + " --dsm " + dsm + " --ortho " + ortho + " --out " + tiled.string());
+  ASSERT_EQ(a.exitCode, 0) << a.err;
+  auto b = test::runLandmesh(common + " --dsm " + dsmStriped + " --ortho " + orthoStriped + " --out " + striped.string());
+  ASSERT_EQ(b.exitCode, 0) << b.err;
+  auto ra = nlohmann::json::parse(test::readText(tiled / "report.json"));
+  auto rb = nlohmann::json::parse(test::readText(striped / "report.json"));
+  ASSERT_EQ(ra["plan"]["Nw"], 20);
+  ASSERT_EQ(ra["plan"]["Nh"], 3);
+  EXPECT_LE(ra["tiles"]["max_waiting_for_neighbours"].get<int>(), 3 + 2);
+  EXPECT_GE(rb["tiles"]["max_waiting_for_neighbours"].get<int>(), 20);
+  auto fa = test::folderFiles(tiled, {"report.json", ".landmesh"});
+  auto fb = test::folderFiles(striped, {"report.json", ".landmesh"});
+  ASSERT_EQ(fa.size(), fb.size());
+  ASSERT_GT(fa.size(), 60u * 2u);
+  for (std::size_t i = 0; i < fa.size(); ++i) {
+    EXPECT_EQ(fa[i].first, fb[i].first);
+    EXPECT_TRUE(fa[i].second == fb[i].second) << fa[i].first << " differs";
+  }
+  expectWatertightHeightField(evaluate(tiled, dsm, ortho));
+}
+
 // The orthophoto warped to another grid of the same CRS: finer pixels and an
 // extent that is larger on two sides and smaller on the others.
 std::string warpOrtho(const std::string& src, const std::filesystem::path& dst, double pixel) {
