@@ -255,7 +255,7 @@ TEST(RunEndToEnd, WideTiledRasterStreamsByColumnsWithTheSameTiles) {
   const std::string dsmStriped = stripedCopy(dsm, scene / "dsm_striped.tif");
   const std::string orthoStriped = stripedCopy(ortho, scene / "ortho_striped.tif");
   auto tiled = test::tempDir("town_wide_tiled"), striped = test::tempDir("town_wide_striped");
-  const std::string common = "run --quiet --threads 1 --tile-size 64 --overlap 4 --formats obj,glb";
+  const std::string common = "run --quiet --threads 1 --tile-size 64 --overlap 4 --formats obj,glb,3dtiles";
   auto a = test::runLandmesh(common + " --dsm " + dsm + " --ortho " + ortho + " --out " + tiled.string());
   ASSERT_EQ(a.exitCode, 0) << a.err;
   auto b = test::runLandmesh(common + " --dsm " + dsmStriped + " --ortho " + orthoStriped + " --out " + striped.string());
@@ -266,10 +266,11 @@ TEST(RunEndToEnd, WideTiledRasterStreamsByColumnsWithTheSameTiles) {
   ASSERT_EQ(ra["plan"]["Nh"], 3);
   EXPECT_LE(ra["tiles"]["max_waiting_for_neighbours"].get<int>(), 3 + 2);
   EXPECT_GE(rb["tiles"]["max_waiting_for_neighbours"].get<int>(), 20);
-  auto fa = test::folderFiles(tiled, {"report.json", ".landmesh"});
-  auto fb = test::folderFiles(striped, {"report.json", ".landmesh"});
+  // (index.html names the output folder and the inputs.)
+  auto fa = test::folderFiles(tiled, {"report.json", ".landmesh", "index.html"});
+  auto fb = test::folderFiles(striped, {"report.json", ".landmesh", "index.html"});
   ASSERT_EQ(fa.size(), fb.size());
-  ASSERT_GT(fa.size(), 60u * 2u);
+  ASSERT_GT(fa.size(), 60u * 3u);  // obj (+ jpg), glb and the 3D Tiles levels
   for (std::size_t i = 0; i < fa.size(); ++i) {
     EXPECT_EQ(fa[i].first, fb[i].first);
     EXPECT_TRUE(fa[i].second == fb[i].second) << fa[i].first << " differs";
