@@ -1223,11 +1223,11 @@ int64_t Simplifier::flipPass() {
   return flips;
 }
 
-// Gauss-Seidel on the least-squares heights: for a vertex v (see
-// SimplifyOptions::refitBorderHeights for which ones) the
-// mesh over its fan is z_mesh + dz * lambda_v (lambda_v the hat function of
-// v: 1 at v, 0 at its triangles' other vertices), so the squared error of the fan's
-// pixels is smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
+// Gauss-Seidel on the least-squares heights: for a vertex v (which ones:
+// SimplifyOptions::refitBorderHeights) the mesh over its fan is
+// z_mesh + dz * lambda_v (lambda_v the hat function of v: 1 at v, 0 at its
+// triangles' other vertices), so the squared error of the fan's pixels is
+// smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
 // step never raises the total (the objective is convex and the step is its
 // exact minimum along v's height) unless the clamp below shortens it;
 // vertices are visited in index order (deterministic). A pixel on an edge

@@ -121,8 +121,9 @@ struct SimplifyOptions {
   // pixels under its fan (the least-squares heights for the kept
   // triangulation; x, y and the triangles stay, so nothing flips). Each
   // step is clamped so that no pixel of the fan ends further from the
-  // surface than growth times the fan's worst error before the step: in error mode growth is 1, so the maxError bound still holds;
-  // in ratio mode it is ratioRefitMaxGrowth. 0 passes disable it.
+  // surface than growth times the fan's worst error before the step: in
+  // error mode growth is 1, so the maxError bound still holds; in ratio
+  // mode it is ratioRefitMaxGrowth. 0 passes disable it.
   // Ratio mode, town 512^2 at 0.5 %: RMSE 0.145 -> 0.100 m, max 1.59 ->
   // 1.47 m; Bresse filled 1.306 -> 1.095 m, max 6.26 -> 7.00 m; Montpellier
   // filled 2.228 -> 1.973 m, max 12.8 -> 14.0 m (with a growth of 1: 1.194
@@ -139,10 +140,9 @@ struct SimplifyOptions {
   // heights unless refitBorderHeights: a 3D Tiles parent's border is shared
   // with its neighbour; a leaf tile's window border lies in the overlap
   // (cut away; meshWindow keeps at least one pixel of it) or on the
-  // raster's edge, so the pipeline sets it. (Ratio
-  // 0.5 %, whole inputs with their border refit: Montpellier with holes
-  // RMSE 2.476 -> 2.224 m, Bresse with holes 1.540 -> 1.203 m, town 0.100
-  // -> 0.087 m.)
+  // raster's edge, so the pipeline sets it. (Ratio 0.5 %, whole inputs
+  // with their border refit: Montpellier with holes RMSE 2.476 -> 2.224 m,
+  // Bresse with holes 1.540 -> 1.203 m, town 0.100 -> 0.087 m.)
   bool refitBorderHeights = false;
 };
 
