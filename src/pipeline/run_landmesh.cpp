@@ -204,18 +204,6 @@ struct LodLevels {
   std::vector<std::vector<TileResult>> results;       // [L - 1] by tile index of level L
 };
 
-// Whether tiles stream column by column (north to south, then the next
-// column east) instead of row by row: when the raster has fewer rows of
-// tiles than columns, so that the tiles waiting for a neighbour (one row or
-// one column of them, and as many 3D Tiles pieces per level) are the
-// shorter side's; and only when the DSM and the orthophoto are stored in
-// blocks narrower than the raster (tiled GeoTIFF): a striped raster read
-// column by column would decode each strip once per column of tiles.
-static bool streamByColumns(const RunContext& ctx) {
-  auto tiled = [](const RasterInfo& r) { return r.blockWidth > 0 && r.blockWidth < r.width; };
-  return ctx.plan.Nh < ctx.plan.Nw && tiled(ctx.dsm) && (!ctx.ortho || tiled(*ctx.ortho));
-}
-
 // Streams the tiles `toCompute` (in the order they are to be read) through
 // the flow graph. Tiles in `finished`
 // (an earlier run's) that are computed only for their seams or their
@@ -463,7 +451,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     }
     if (needed) toCompute.push_back(i);
   }
-  if (streamByColumns(ctx))
+  if (ctx.streamsByColumns())
     std::stable_sort(toCompute.begin(), toCompute.end(), [&](int64_t a, int64_t b) {
       const TileKey ka = ctx.plan.keyOf(a), kb = ctx.plan.keyOf(b);
       return ka.col != kb.col ? ka.col < kb.col : ka.row < kb.row;

@@ -220,6 +220,7 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
   }
   report["options"] = options;
   report["plan"] = planToJson(ctx.plan);
+  report["plan"]["stream_order"] = ctx.streamsByColumns() ? "columns" : "rows";
   report["origin"] = {ctx.origin[0], ctx.origin[1], ctx.origin[2]};
   report["crs"] = ctx.dsm.crsName.empty() ? nlohmann::json(nullptr) : nlohmann::json(ctx.dsm.crsName);
   nlohmann::json list = totals.tilesJson(&report);

@@ -31,6 +31,11 @@ void fail(TileResult& r, const Status& s) { r.status = s.withContext("tile " + r
 
 }  // namespace
 
+bool RunContext::streamsByColumns() const {
+  auto tiled = [](const RasterInfo& r) { return r.blockWidth > 0 && r.blockWidth < r.width; };
+  return plan.Nh < plan.Nw && tiled(dsm) && (!ortho || tiled(*ortho));
+}
+
 Rect RunContext::coreGround(TileKey k) const {
   const PixelRect c = plan.core(k);
   return {frame.edgeX(c.x0), frame.edgeY(c.y1), frame.edgeX(c.x1), frame.edgeY(c.y0)};

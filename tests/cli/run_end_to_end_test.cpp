@@ -264,6 +264,8 @@ TEST(RunEndToEnd, WideTiledRasterStreamsByColumnsWithTheSameTiles) {
   auto rb = nlohmann::json::parse(test::readText(striped / "report.json"));
   ASSERT_EQ(ra["plan"]["Nw"], 20);
   ASSERT_EQ(ra["plan"]["Nh"], 3);
+  EXPECT_EQ(ra["plan"]["stream_order"], "columns");
+  EXPECT_EQ(rb["plan"]["stream_order"], "rows");
   EXPECT_LE(ra["tiles"]["max_waiting_for_neighbours"].get<int>(), 3 + 2);
   EXPECT_GE(rb["tiles"]["max_waiting_for_neighbours"].get<int>(), 20);
   // (index.html names the output folder and the inputs.)

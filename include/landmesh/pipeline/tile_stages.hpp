@@ -31,6 +31,14 @@ struct RunContext {
   Rect coreGround(TileKey k) const;
   CutSides cutSides(TileKey k) const;
   SeamLine seamLine(TileKey k, Side side) const;
+  // Whether tiles stream column by column (north to south, then the next
+  // column east) instead of row by row: when the raster has fewer rows of
+  // tiles than columns, so that the tiles waiting for a neighbour (one row
+  // or one column of them, and as many 3D Tiles pieces per level) are the
+  // shorter side's; and only when the DSM and the orthophoto are stored in
+  // blocks narrower than the raster (tiled GeoTIFF): a striped raster read
+  // column by column would decode each strip once per column of tiles.
+  bool streamsByColumns() const;
 };
 
 // Step 1: reads the tile's mesh window (heights; colours when there is an
