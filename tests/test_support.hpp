@@ -1,12 +1,15 @@
 // Helpers shared by the tests.
 #pragma once
 
+#include <gdal.h>
+#include <gdal_utils.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace landmesh::test {
 
@@ -83,6 +86,23 @@ inline std::vector<std::pair<std::string, std::string>> folderFiles(const std::f
   }
   std::sort(files.begin(), files.end());
   return files;
+}
+
+// gdal_translate src dst with `args` (e.g. {"-co", "TILED=NO"}); false
+// when GDAL fails.
+inline bool translateRaster(const std::string& src, const std::string& dst, std::vector<std::string> args) {
+  GDALAllRegister();
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  GDALTranslateOptions* o = GDALTranslateOptionsNew(argv.data(), nullptr);
+  GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
+  GDALDatasetH out = in ? GDALTranslate(dst.c_str(), in, o, nullptr) : nullptr;
+  const bool ok = out != nullptr;
+  if (out) GDALClose(out);
+  if (in) GDALClose(in);
+  GDALTranslateOptionsFree(o);
+  return ok;
 }
 
 }  // namespace landmesh::test

@@ -164,18 +164,8 @@ TEST(Robustness, TruncatedInputBlockFailsExactlyTheTilesThatReadIt) {
   fs::path dir = test::tempDir("robust_corrupt");
   const std::string src = (townScene() / "dsm.tif").string();
   const std::string dsm = (dir / "dsm_deflate.tif").string();
-  {
-    std::vector<std::string> args = {"-co", "TILED=YES", "-co", "BLOCKXSIZE=128", "-co", "BLOCKYSIZE=128",
-                                     "-co", "COMPRESS=DEFLATE"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    GDALTranslateOptions* o = GDALTranslateOptionsNew(argv.data(), nullptr);
-    GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
-    GDALClose(GDALTranslate(dsm.c_str(), in, o, nullptr));
-    GDALClose(in);
-    GDALTranslateOptionsFree(o);
-  }
+  ASSERT_TRUE(test::translateRaster(src, dsm, {"-co", "TILED=YES", "-co", "BLOCKXSIZE=128", "-co", "BLOCKYSIZE=128",
+                                              "-co", "COMPRESS=DEFLATE"}));
   // Truncate the file in the middle of block (column 3, last row): that block
   // and every block stored after it can no longer be read.
   GDALDataset* ds = GDALDataset::Open(dsm.c_str(), GDAL_OF_RASTER);

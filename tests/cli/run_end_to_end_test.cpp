@@ -224,23 +224,6 @@ TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCount) {
   }
 }
 
-// A copy of `src` in strips (one block per row) instead of tiles.
-std::string stripedCopy(const std::string& src, const std::filesystem::path& dst) {
-  GDALAllRegister();
-  GDALDatasetH in = GDALOpen(src.c_str(), GA_ReadOnly);
-  std::vector<std::string> args = {"-of", "GTiff", "-co", "TILED=NO"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  GDALTranslateOptions* opts = GDALTranslateOptionsNew(argv.data(), nullptr);
-  GDALDatasetH out = GDALTranslate(dst.c_str(), in, opts, nullptr);
-  GDALTranslateOptionsFree(opts);
-  EXPECT_NE(out, nullptr);
-  GDALClose(out);
-  GDALClose(in);
-  return dst.string();
-}
-
 // A raster wider than tall, stored in tiles, streams column by column: the
 // tiles waiting for a neighbour are about one column of them, not one row.
 // Striped, it streams row by row (column order would decode each strip
@@ -252,8 +235,11 @@ TEST(RunEndToEnd, WideTiledRasterStreamsByColumnsWithTheSameTiles) {
   o.height = 192;
   const std::string dsm = (scene / "dsm.tif").string(), ortho = (scene / "ortho.tif").string();
   ASSERT_TRUE(writeTownGeoTiffs(o, dsm, ortho).isOk());
-  const std::string dsmStriped = stripedCopy(dsm, scene / "dsm_striped.tif");
-  const std::string orthoStriped = stripedCopy(ortho, scene / "ortho_striped.tif");
+  // The same rasters in strips (one block per row).
+  const std::string dsmStriped = (scene / "dsm_striped.tif").string();
+  const std::string orthoStriped = (scene / "ortho_striped.tif").string();
+  ASSERT_TRUE(test::translateRaster(dsm, dsmStriped, {"-of", "GTiff", "-co", "TILED=NO"}));
+  ASSERT_TRUE(test::translateRaster(ortho, orthoStriped, {"-of", "GTiff", "-co", "TILED=NO"}));
   auto tiled = test::tempDir("town_wide_tiled"), striped = test::tempDir("town_wide_striped");
   const std::string common = "run --quiet --threads 1 --tile-size 64 --overlap 4 --formats obj,glb,3dtiles";
   auto a = test::runLandmesh(common + " --dsm " + dsm + " --ortho " + ortho + " --out " + tiled.string());
