@@ -72,8 +72,7 @@ void meshStage(const RunContext& ctx, DenseTile& tile) {
   if (!ctx.config.simplify) tile.mesh = buildGridMesh(tile.grid);
   // Grid triangles of the core: those whose centroid lies in it (half-open),
   // so that the tiles' counts add up to the whole raster's grid.
-  const int64_t inCore = gridTrianglesInCore(tile.grid, ctx.coreGround(tile.result.key));
-  tile.result.trianglesIn = inCore;
+  tile.result.trianglesIn = gridTrianglesInCore(tile.grid, ctx.coreGround(tile.result.key));
 }
 
 void simplifyStage(const RunContext& ctx, DenseTile& tile) {

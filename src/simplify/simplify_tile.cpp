@@ -240,6 +240,15 @@ class Simplifier {
   bool onWindowBorder(const Vec3& p) const {
     return p.x == grid_.xs.front() || p.x == grid_.xs.back() || p.y == grid_.ys.front() || p.y == grid_.ys.back();
   }
+  // Whether refitHeights moves v (SimplifyOptions::refitBorderHeights):
+  // interior and hole-outline vertices always; the others (window border,
+  // hole corners, non-manifold points) with refitBorderHeights, or, with
+  // bordersSlide, when off the window border.
+  bool refitsHeightOf(uint32_t v) const {
+    if (kind_[v] == kDead || vt_.of(v).empty()) return false;
+    if (kind_[v] == kFree || kind_[v] == kHoleLine || opt_.refitBorderHeights) return true;
+    return opt_.bordersSlide && !onWindowBorder(mesh_.positions[v]);
+  }
   template <class F>
   bool forEachNewTriangle(const Plan& p, F&& f) const;
   bool fanStaysValid(const Plan& p) const;
@@ -1224,7 +1233,7 @@ int64_t Simplifier::flipPass() {
 }
 
 // Gauss-Seidel on the least-squares heights: for a vertex v (which ones:
-// SimplifyOptions::refitBorderHeights) the mesh over its fan is
+// refitsHeightOf) the mesh over its fan is
 // z_mesh + dz * lambda_v (lambda_v the hat function of v: 1 at v, 0 at its
 // triangles' other vertices), so the squared error of the fan's pixels is
 // smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
@@ -1237,10 +1246,7 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
   std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
   for (int pass = 0; pass < passes; ++pass) {
     for (uint32_t v = 0; v < n; ++v) {
-      if (kind_[v] == kDead || vt_.of(v).empty()) continue;
-      if (kind_[v] != kFree && kind_[v] != kHoleLine && !opt_.refitBorderHeights &&
-          (!opt_.bordersSlide || onWindowBorder(mesh_.positions[v])))
-        continue;
+      if (!refitsHeightOf(v)) continue;
       double sumLL = 0, sumLR = 0, worst = 0;
       fan.clear();
       for (uint32_t t : vt_.of(v)) {
