@@ -89,6 +89,54 @@ double mergedColorError(const ColorMoments& a, const ColorMoments& b) {
   return e > 0 ? e : 0;
 }
 
+// The plane of triangle (a, b, c) (local coordinates) as a quadric weighted
+// by a third of its area, and that weight; false for a degenerate triangle.
+bool thirdAreaPlane(const Vec3& a, const Vec3& b, const Vec3& c, Quadric* plane, double* weight) {
+  const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+  const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+  const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
+  if (!(len > 0)) return false;
+  const double mx = nx / len, my = ny / len, mz = nz / len;
+  const double d = -(mx * a.x + my * a.y + mz * a.z);
+  *weight = len / 6.0;
+  *plane = Quadric{};
+  plane->addPlane(mx, my, mz, d, *weight);
+  return true;
+}
+
+void addColorShare(ColorMoments& m, double w, const Rgb& rgb) {
+  m.w += w;
+  m.s0 += w * rgb.r; m.s1 += w * rgb.g; m.s2 += w * rgb.b;
+  m.ss += w * (double(rgb.r) * rgb.r + double(rgb.g) * rgb.g + double(rgb.b) * rgb.b);
+}
+
+// The quadric sums of source triangles, corner by corner, in order: the
+// planes of consecutive corners with the same owner are summed in locals and
+// added to that owner's quadric when the owner changes (most corners share
+// their owner with the previous one).
+class OwnerQuadricRun {
+ public:
+  explicit OwnerQuadricRun(std::vector<Quadric>& quadrics) : quadrics_(quadrics) {}
+  ~OwnerQuadricRun() { flush(); }
+  void add(uint32_t owner, const Quadric& plane) {
+    if (owner != owner_) {
+      flush();
+      owner_ = owner;
+      sum_ = Quadric{};
+    }
+    sum_ += plane;
+  }
+
+ private:
+  void flush() {
+    if (owner_ != std::numeric_limits<uint32_t>::max()) quadrics_[owner_] += sum_;
+  }
+  std::vector<Quadric>& quadrics_;
+  uint32_t owner_ = std::numeric_limits<uint32_t>::max();
+  Quadric sum_;
+};
+
 // Vertex -> incident triangles, in one flat pool. A vertex whose list
 // outgrows its slot moves to the end of the pool (amortised, no per-collapse
 // allocation once the pool has grown).
@@ -226,7 +274,6 @@ class Simplifier {
   // Setup.
   void initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner);
   void initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner);
-  void addSourceTriangle(const Vec3 (&p)[3], const Rgb* const (&c)[3], const uint32_t (&owner)[3]);
   std::vector<uint32_t> ownersOf(std::size_t gridVertices, const std::vector<uint32_t>& kept) const;
   void classifyVertices();
   void segmentPlanarRegions();
@@ -351,68 +398,73 @@ int Simplifier::keptWeight(uint32_t t) const {
 // triangles (GH97: a third of each triangle's area to each corner). With
 // `owner`, source vertex v's share goes to vertex owner[v] of mesh_ (the
 // pre-decimated mesh keeps the quadrics of the full-resolution surface).
+// Colour: each source vertex's colour once, weighted by the thirds of all its
+// triangles, in vertex order.
 void Simplifier::initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner) {
   const std::size_t n = mesh_.positions.size();
   quadric_.assign(n, Quadric{});
   color_.assign(n, ColorMoments{});
-  for (const Tri& t : source.triangles) {
-    const Vec3 p[3] = {source.positions[t.v[0]], source.positions[t.v[1]], source.positions[t.v[2]]};
-    const Rgb* c[3] = {nullptr, nullptr, nullptr};
-    if (useColor_)
-      for (int k = 0; k < 3; ++k) c[k] = &source.colors[t.v[k]];
-    uint32_t o[3];
-    for (int k = 0; k < 3; ++k) o[k] = owner ? (*owner)[t.v[k]] : t.v[k];
-    addSourceTriangle(p, c, o);
+  std::vector<double> weight(useColor_ ? source.positions.size() : 0, 0.0);
+  {
+    OwnerQuadricRun run(quadric_);
+    for (const Tri& t : source.triangles) {
+      Quadric plane;
+      double w;
+      if (!thirdAreaPlane(local(source.positions[t.v[0]]), local(source.positions[t.v[1]]),
+                          local(source.positions[t.v[2]]), &plane, &w))
+        continue;
+      for (uint32_t v : t.v) {
+        run.add(owner ? (*owner)[v] : v, plane);
+        if (useColor_) weight[v] += w;
+      }
+    }
   }
+  for (uint32_t v = 0; v < weight.size(); ++v)
+    if (weight[v] > 0) addColorShare(color_[owner ? (*owner)[v] : v], weight[v], source.colors[v]);
 }
 
-// The same sums over the triangles of buildGridMesh(grid_), in its order,
-// without the mesh.
+// The sums of initQuadricsAndColors(buildGridMesh(grid_), &owner), in the
+// same order (the same bits), without the mesh: a pixel's colour is added
+// when its row is complete.
 void Simplifier::initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner) {
   const std::size_t n = mesh_.positions.size();
   quadric_.assign(n, Quadric{});
   color_.assign(n, ColorMoments{});
-  const uint32_t w = uint32_t(grid_.width);
-  forEachGridTriangle(grid_, [&](const Tri& t, const std::array<uint32_t, 3>& pix) {
+  const int w = grid_.width;
+  // Colour weight and owner of the pixels of row r (slot r % 2) while its
+  // triangles come.
+  std::vector<double> weightRow[2] = {std::vector<double>(w, 0.0), std::vector<double>(w, 0.0)};
+  std::vector<uint32_t> ownerRow[2] = {std::vector<uint32_t>(w), std::vector<uint32_t>(w)};
+  int northRow = 0;
+  auto finishRow = [&](int j) {
+    std::vector<double>& weight = weightRow[j % 2];
+    if (useColor_ && j < grid_.height) {
+      const Rgb* rgb = &grid_.colors[grid_.index(0, j)];
+      for (int i = 0; i < w; ++i)
+        if (weight[i] > 0) addColorShare(color_[ownerRow[j % 2][i]], weight[i], rgb[i]);
+    }
+    std::fill(weight.begin(), weight.end(), 0.0);
+  };
+  OwnerQuadricRun run(quadric_);
+  forEachGridTriangleCorners(grid_, [&](const std::array<GridCorner, 3>& c) {
+    const int cellRow = std::min({c[0].row, c[1].row, c[2].row});
+    for (; northRow < cellRow; ++northRow) finishRow(northRow);
     Vec3 p[3];
-    const Rgb* c[3] = {nullptr, nullptr, nullptr};
-    uint32_t o[3];
+    for (int k = 0; k < 3; ++k)
+      p[k] = {grid_.xs[c[k].col] - origin_.x, grid_.ys[c[k].row] - origin_.y,
+              double(grid_.z[c[k].pixel]) - origin_.z};
+    Quadric plane;
+    double wt;
+    if (!thirdAreaPlane(p[0], p[1], p[2], &plane, &wt)) return;
     for (int k = 0; k < 3; ++k) {
-      p[k] = {grid_.xs[pix[k] % w], grid_.ys[pix[k] / w], double(grid_.z[pix[k]])};
-      if (useColor_) c[k] = &grid_.colors[pix[k]];
-      o[k] = owner[t.v[k]];
+      const uint32_t o = owner[c[k].vertex];
+      run.add(o, plane);
+      weightRow[c[k].row % 2][c[k].col] += wt;
+      ownerRow[c[k].row % 2][c[k].col] = o;
     }
-    addSourceTriangle(p, c, o);
   });
-}
-
-// Adds one source triangle's plane (a third of its area to each corner's
-// owner) and, with colour, its corners' colour moments.
-void Simplifier::addSourceTriangle(const Vec3 (&p)[3], const Rgb* const (&col)[3], const uint32_t (&owner)[3]) {
-  const Vec3 a = local(p[0]), b = local(p[1]), c = local(p[2]);
-  const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
-  const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
-  double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-  const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-  if (!(len > 0)) return;
-  nx /= len; ny /= len; nz /= len;
-  const double d = -(nx * a.x + ny * a.y + nz * a.z);
-  const double w = len / 6.0;  // a third of the triangle's area
-  // The plane's weighted quadric once: adding it is adding the very values
-  // addPlane would compute for each corner.
-  Quadric plane;
-  plane.addPlane(nx, ny, nz, d, w);
-  for (int k = 0; k < 3; ++k) {
-    const uint32_t v = owner[k];
-    quadric_[v] += plane;
-    if (useColor_) {
-      const Rgb& rgb = *col[k];
-      ColorMoments& m = color_[v];
-      m.w += w;
-      m.s0 += w * rgb.r; m.s1 += w * rgb.g; m.s2 += w * rgb.b;
-      m.ss += w * (double(rgb.r) * rgb.r + double(rgb.g) * rgb.g + double(rgb.b) * rgb.b);
-    }
-  }
+  finishRow(northRow);
+  finishRow(northRow + 1);
 }
 
 // owner[v] for every grid vertex v: the nearest corner (seen from above) of

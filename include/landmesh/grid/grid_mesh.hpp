@@ -22,12 +22,20 @@ namespace landmesh {
 // allocation failure.
 TileMesh buildGridMesh(const HeightGrid& grid);
 
+// One corner of a grid triangle: pixel column and row, its grid index
+// (grid.index(col, row)) and its vertex index in buildGridMesh's numbering.
+struct GridCorner {
+  int col, row;
+  uint32_t pixel, vertex;
+};
+
 // The triangles of buildGridMesh(grid), in its order, without building the
-// mesh: f(tri, pixels) for each, tri its vertex indices in that mesh and
-// pixels[k] the grid index (grid.index(col, row)) of vertex tri.v[k].
-// Memory: two rows of indices.
+// mesh: f(corners) for each, corners[k] the column, row and vertex of the
+// triangle's k-th vertex (counter-clockwise seen from above). Rows arrive in
+// order: every triangle of cell row j before any of row j + 1. Memory: two
+// rows of indices.
 template <class F>
-void forEachGridTriangle(const HeightGrid& g, F&& f) {
+void forEachGridTriangleCorners(const HeightGrid& g, F&& f) {
   constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
   if (g.width < 2 || g.height < 2) return;
   std::vector<uint32_t> north(g.width), south(g.width);
@@ -38,31 +46,44 @@ void forEachGridTriangle(const HeightGrid& g, F&& f) {
   number(0, north);
   for (int j = 0; j + 1 < g.height; ++j) {
     number(j + 1, south);
+    const float* zn = &g.z[g.index(0, j)];
+    const float* zs = &g.z[g.index(0, j + 1)];
     for (int i = 0; i + 1 < g.width; ++i) {
       // a = NW, b = NE, c = SW, d = SE (row j is north of row j + 1).
-      const uint32_t a = north[i], b = north[i + 1], c = south[i], d = south[i + 1];
-      const uint32_t pa = uint32_t(g.index(i, j)), pb = pa + 1, pc = uint32_t(g.index(i, j + 1)), pd = pc + 1;
-      const int valid = (a != kNone) + (b != kNone) + (c != kNone) + (d != kNone);
+      const uint32_t pa = uint32_t(g.index(i, j)), pc = uint32_t(g.index(i, j + 1));
+      const GridCorner a{i, j, pa, north[i]}, b{i + 1, j, pa + 1, north[i + 1]};
+      const GridCorner c{i, j + 1, pc, south[i]}, d{i + 1, j + 1, pc + 1, south[i + 1]};
+      const int valid = (a.vertex != kNone) + (b.vertex != kNone) + (c.vertex != kNone) + (d.vertex != kNone);
       if (valid < 3) continue;
       if (valid == 3) {
-        if (a == kNone) f(Tri{{b, c, d}}, std::array<uint32_t, 3>{pb, pc, pd});
-        else if (b == kNone) f(Tri{{a, c, d}}, std::array<uint32_t, 3>{pa, pc, pd});
-        else if (c == kNone) f(Tri{{a, d, b}}, std::array<uint32_t, 3>{pa, pd, pb});
-        else f(Tri{{a, c, b}}, std::array<uint32_t, 3>{pa, pc, pb});
+        if (a.vertex == kNone) f(std::array<GridCorner, 3>{b, c, d});
+        else if (b.vertex == kNone) f(std::array<GridCorner, 3>{a, c, d});
+        else if (c.vertex == kNone) f(std::array<GridCorner, 3>{a, d, b});
+        else f(std::array<GridCorner, 3>{a, c, b});
         continue;
       }
-      const double zad = std::fabs(double(g.z[pa]) - double(g.z[pd]));
-      const double zbc = std::fabs(double(g.z[pb]) - double(g.z[pc]));
+      const double zad = std::fabs(double(zn[i]) - double(zs[i + 1]));
+      const double zbc = std::fabs(double(zn[i + 1]) - double(zs[i]));
       if (zad <= zbc) {  // horizontal extents of both diagonals are equal
-        f(Tri{{a, c, d}}, std::array<uint32_t, 3>{pa, pc, pd});
-        f(Tri{{a, d, b}}, std::array<uint32_t, 3>{pa, pd, pb});
+        f(std::array<GridCorner, 3>{a, c, d});
+        f(std::array<GridCorner, 3>{a, d, b});
       } else {
-        f(Tri{{a, c, b}}, std::array<uint32_t, 3>{pa, pc, pb});
-        f(Tri{{b, c, d}}, std::array<uint32_t, 3>{pb, pc, pd});
+        f(std::array<GridCorner, 3>{a, c, b});
+        f(std::array<GridCorner, 3>{b, c, d});
       }
     }
     north.swap(south);
   }
+}
+
+// The same triangles as f(tri, pixels): tri their vertex indices in
+// buildGridMesh(grid) and pixels[k] the grid index (grid.index(col, row)) of
+// vertex tri.v[k].
+template <class F>
+void forEachGridTriangle(const HeightGrid& g, F&& f) {
+  forEachGridTriangleCorners(g, [&](const std::array<GridCorner, 3>& c) {
+    f(Tri{{c[0].vertex, c[1].vertex, c[2].vertex}}, std::array<uint32_t, 3>{c[0].pixel, c[1].pixel, c[2].pixel});
+  });
 }
 
 // Whether a point (metres) belongs to a tile's core counted half-open, x in
