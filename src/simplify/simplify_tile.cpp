@@ -316,6 +316,7 @@ class Simplifier {
   struct TriError { double max = -1; };  // < 0: unknown
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
+  bool tryFlip(uint32_t t1, int e);
   void refitHeights(int passes, double growth, double limit);
   bool targetReached() const { return keptEstimate_ <= targetTriangles_; }
   // Ratio mode: triangle t's share of the count held against the target
@@ -1215,73 +1216,80 @@ bool Simplifier::errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double lim
 int64_t Simplifier::flipPass() {
   int64_t flips = 0;
   const uint32_t nt = static_cast<uint32_t>(mesh_.triangles.size());
-  for (uint32_t t1 = 0; t1 < nt; ++t1) {
+  for (uint32_t t1 = 0; t1 < nt; ++t1)
     for (int e = 0; e < 3; ++e) {
       if (!triAlive_[t1]) break;
-      const Tri tr1 = mesh_.triangles[t1];
-      const uint32_t a = tr1.v[e], b = tr1.v[(e + 1) % 3], c = tr1.v[(e + 2) % 3];
-      if (kind_[a] == kLocked || kind_[b] == kLocked) continue;
-      // The other triangle on (a, b): it runs b -> a.
-      uint32_t t2 = kNone, d = kNone;
-      int onEdge = 0;
-      for (uint32_t t : vt_.of(a)) {
-        if (t == t1 || !triAlive_[t]) continue;
-        const Tri& tr = mesh_.triangles[t];
-        for (int k = 0; k < 3; ++k)
-          if (tr.v[k] == b) {
-            ++onEdge;
-            if (tr.v[(k + 1) % 3] == a) t2 = t, d = tr.v[(k + 2) % 3];
-          }
-      }
-      if (onEdge != 1 || t2 == kNone || t2 < t1 || c == d) continue;
-      bool exists = false;
-      for (uint32_t t : vt_.of(c)) {
-        const Tri& tr = mesh_.triangles[t];
-        exists |= tr.v[0] == d || tr.v[1] == d || tr.v[2] == d;
-      }
-      if (exists) continue;
-      const Vec3& pa = mesh_.positions[a];
-      const Vec3& pb = mesh_.positions[b];
-      const Vec3& pc = mesh_.positions[c];
-      const Vec3& pd = mesh_.positions[d];
-      if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) continue;
-      auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
-        if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
-        return triError_[t];
-      };
-      const TriError& e1 = cached(t1, pa, pb, pc);
-      const TriError& e2 = cached(t2, pb, pa, pd);
-      // The flip may not raise the quadrilateral's largest error. Equal is
-      // allowed: most useful flips move a sliver off the pixel that sets the
-      // maximum elsewhere in the quadrilateral; a pass visits every edge once,
-      // so flips back and forth are bounded by the number of passes.
-      const double limit = std::max(e1.max, e2.max);
-      TriError n1, n2;
-      if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) continue;
-      // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
-      ++meshEpoch_;
-      if (countRegion_) addKept(t1, -1), addKept(t2, -1);
-      mesh_.triangles[t1] = {{a, d, c}};
-      mesh_.triangles[t2] = {{d, b, c}};
-      if (countRegion_) addKept(t1, +1), addKept(t2, +1);
-      triError_[t1] = n1;
-      triError_[t2] = n2;
-      auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
-        listScratch_.clear();
-        for (uint32_t t : vt_.of(v))
-          if (t != drop) listScratch_.push_back(t);
-        if (add != kNone) listScratch_.push_back(add);
-        vt_.assign(v, listScratch_);
-      };
-      relist(a, t2, kNone);
-      relist(b, t1, kNone);
-      relist(c, kNone, t2);
-      relist(d, kNone, t1);
-      for (uint32_t v : {a, b, c, d}) ++version_[v], flipped_[v] = 1;
-      ++flips;
+      flips += tryFlip(t1, e);
     }
-  }
   return flips;
+}
+
+// The flip of edge e of triangle t1 (its corners e, e + 1), when allowed
+// and it does not raise the quadrilateral's largest error; only the
+// triangle of the pair with the lower index flips (a pass visits each edge
+// once).
+bool Simplifier::tryFlip(uint32_t t1, int e) {
+  const Tri tr1 = mesh_.triangles[t1];
+  const uint32_t a = tr1.v[e], b = tr1.v[(e + 1) % 3], c = tr1.v[(e + 2) % 3];
+  if (kind_[a] == kLocked || kind_[b] == kLocked) return false;
+  // The other triangle on (a, b): it runs b -> a.
+  uint32_t t2 = kNone, d = kNone;
+  int onEdge = 0;
+  for (uint32_t t : vt_.of(a)) {
+    if (t == t1 || !triAlive_[t]) continue;
+    const Tri& tr = mesh_.triangles[t];
+    for (int k = 0; k < 3; ++k)
+      if (tr.v[k] == b) {
+        ++onEdge;
+        if (tr.v[(k + 1) % 3] == a) t2 = t, d = tr.v[(k + 2) % 3];
+      }
+  }
+  if (onEdge != 1 || t2 == kNone || t2 < t1 || c == d) return false;
+  bool exists = false;
+  for (uint32_t t : vt_.of(c)) {
+    const Tri& tr = mesh_.triangles[t];
+    exists |= tr.v[0] == d || tr.v[1] == d || tr.v[2] == d;
+  }
+  if (exists) return false;
+  const Vec3& pa = mesh_.positions[a];
+  const Vec3& pb = mesh_.positions[b];
+  const Vec3& pc = mesh_.positions[c];
+  const Vec3& pd = mesh_.positions[d];
+  if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) return false;
+  auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
+    if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
+    return triError_[t];
+  };
+  const TriError& e1 = cached(t1, pa, pb, pc);
+  const TriError& e2 = cached(t2, pb, pa, pd);
+  // The flip may not raise the quadrilateral's largest error. Equal is
+  // allowed: most useful flips move a sliver off the pixel that sets the
+  // maximum elsewhere in the quadrilateral; a pass visits every edge once,
+  // so flips back and forth are bounded by the number of passes.
+  const double limit = std::max(e1.max, e2.max);
+  TriError n1, n2;
+  if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) return false;
+  // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
+  ++meshEpoch_;
+  if (countRegion_) addKept(t1, -1), addKept(t2, -1);
+  mesh_.triangles[t1] = {{a, d, c}};
+  mesh_.triangles[t2] = {{d, b, c}};
+  if (countRegion_) addKept(t1, +1), addKept(t2, +1);
+  triError_[t1] = n1;
+  triError_[t2] = n2;
+  auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
+    listScratch_.clear();
+    for (uint32_t t : vt_.of(v))
+      if (t != drop) listScratch_.push_back(t);
+    if (add != kNone) listScratch_.push_back(add);
+    vt_.assign(v, listScratch_);
+  };
+  relist(a, t2, kNone);
+  relist(b, t1, kNone);
+  relist(c, kNone, t2);
+  relist(d, kNone, t1);
+  for (uint32_t v : {a, b, c, d}) ++version_[v], flipped_[v] = 1;
+  return true;
 }
 
 // Gauss-Seidel on the least-squares heights: for a vertex v (which ones:
