@@ -250,6 +250,8 @@ std::string summaryLine(const RunContext& ctx, const RunTotals& totals, double s
   // script find it out.
   const double ratio = ctx.config.simplify ? ctx.config.simplifyOptions.ratio : 0.0;
   const double in = double(r["triangles_in"].get<int64_t>()), out = double(r["triangles_out"].get<int64_t>());
+  if (in == 0 && r["tiles"]["failed"].empty())
+    line += "; no triangle: the DSM has no cell of 2 x 2 pixels with three valid heights (all nodata, or one row or column)";
   if (ratio > 0 && in > 0 && out > 1.02 * ratio * in) {
     std::snprintf(buf, sizeof buf, "; --ratio %g not reached: %.3g kept (nodata outlines stay exact)", ratio, out / in);
     line += buf;

@@ -94,10 +94,26 @@ Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho) {
   GDALDataType type = GDALGetDataTypeByName(dsm.dataType.c_str());
   if (type == GDT_Unknown || GDALDataTypeIsComplex(type))
     return Status::badInput("--dsm " + dsm.path + ": band type " + dsm.dataType + " is not a real number type");
+  if (!dsm.crsWkt.empty()) {
+    // Degrees east and north beside heights in metres would stretch every
+    // tile (and the 3D Tiles frame assumes CRS units of about a metre).
+    OGRSpatialReference srs;
+    srs.importFromWkt(dsm.crsWkt.c_str());
+    if (srs.IsGeographic())
+      return Status::badInput("--dsm " + dsm.path + ": its CRS (" + dsm.crsName +
+                              ") is geographic, in degrees; reproject it to a projected CRS in metres first "
+                              "(gdalwarp -t_srs EPSG:<UTM zone or national grid> IN OUT)");
+  }
   if (!ortho) return Status::ok();
   LANDMESH_RETURN_IF_ERROR(checkGeo(*ortho, "--ortho"));
   if (ortho->bands < 3)
     return Status::badInput("--ortho " + ortho->path + ": has " + std::to_string(ortho->bands) + " band(s), needs at least 3 (RGB)");
+  // Textures are 8-bit: 16-bit or floating-point colours would be clipped
+  // to 255 (white tiles) without a word.
+  if (ortho->dataType != "Byte")
+    return Status::badInput("--ortho " + ortho->path + ": band type " + ortho->dataType +
+                            ", landmesh reads 8-bit colour; convert it first (gdal_translate -ot Byte -scale MIN MAX 0 "
+                            "255 IN OUT)");
   if (dsm.crsWkt.empty() != ortho->crsWkt.empty()) {
     return Status::badInput("--ortho " + ortho->path + ": CRS mismatch, " +
                             (ortho->crsWkt.empty() ? "the orthophoto has no CRS" : "the orthophoto is in " + ortho->crsName) +

@@ -1,6 +1,8 @@
 // End-to-end runs of the landmesh binary on the shipped real data
 // (../shared/data, skipped when absent) and on synthetic inputs, checked
 // with the project's own evaluator (src/eval).
+#include <tuple>
+
 #include <gdal_priv.h>
 #include <gdal_utils.h>
 #include <gtest/gtest.h>
@@ -170,6 +172,26 @@ TEST(RunEndToEnd, UnreachableRatioIsSaid) {
   EXPECT_NE((r.out + r.err).find("--ratio 0.002 not reached"), std::string::npos) << r.out << r.err;
 }
 
+TEST(RunEndToEnd, DsmWithoutATriangleIsSaid) {
+  // All nodata, and a single row: both valid rasters, neither gives a
+  // triangle; the run finishes (exit 0) and its summary says why it is empty.
+  auto dir = test::tempDir("no_triangle");
+  GDALAllRegister();
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  for (const auto& [name, w, h] : {std::tuple{"nodata.tif", 40, 30}, std::tuple{"row.tif", 40, 1}}) {
+    GDALDataset* ds = drv->Create((dir / name).c_str(), w, h, 1, GDT_Float32, nullptr);
+    double gt[6] = {870000, 0.5, 0, 6617000, 0, -0.5};
+    ds->SetGeoTransform(gt);
+    ds->GetRasterBand(1)->SetNoDataValue(-9999);
+    ds->GetRasterBand(1)->Fill(std::string(name) == "nodata.tif" ? -9999.0 : 12.0);
+    GDALClose(ds);
+    SCOPED_TRACE(name);
+    auto r = test::runLandmesh("run --quiet --dsm " + (dir / name).string() + " --out " + (dir / ("out_" + std::string(name))).string());
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE((r.out + r.err).find("no triangle"), std::string::npos) << r.out << r.err;
+  }
+}
+
 TEST(RunEndToEnd, ReportHasTheContractFields) {
   LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
   auto out = test::tempDir("bresse_report");
@@ -337,6 +359,19 @@ TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
   const std::string far = writeRaster(dir / "far.tif", 3, 2154, 100000, 6000000);
   const std::string gray = writeRaster(dir / "gray.tif", 1, 2154, 870000, 6617000);
   const std::string twoBands = writeRaster(dir / "two.tif", 2, 2154, 870000, 6617000);
+  const std::string lonLat = writeRaster(dir / "lonlat.tif", 1, 4326, 2.0, 48.0);  // degrees east and north
+  std::string ortho16;
+  {  // a 16-bit orthophoto
+    GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+    ortho16 = (dir / "ortho16.tif").string();
+    GDALDataset* o = drv->Create(ortho16.c_str(), 32, 32, 3, GDT_UInt16, nullptr);
+    double gt[6] = {870000, 0.5, 0, 6617000, 0, -0.5};
+    o->SetGeoTransform(gt);
+    OGRSpatialReference srs;
+    srs.importFromEPSG(2154);
+    o->SetSpatialRef(&srs);
+    GDALClose(o);
+  }
   { std::ofstream(dir / "text.tif") << "this is not a raster\n"; }
   {  // a complex-typed DSM and a rotated one
     GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
@@ -359,6 +394,9 @@ TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
       {"run --dsm " + dsm + " --ortho " + far + out, "does not overlap"},
       {"run --dsm " + dsm + " --ortho " + gray + out, "gray.tif"},
       {"run --dsm " + twoBands + out, "two.tif"},
+      {"run --dsm " + lonLat + out, "geographic"},
+      {"run --dsm " + dsm + " --ortho " + ortho16 + out, "UInt16"},
+      {"plan --dsm " + lonLat, "lonlat.tif"},
       {"run --dsm " + dsm + " --sampling 0" + out, "--sampling"},
       {"run --dsm " + (dir / "complex.tif").string() + out, "not a real number type"},
       {"run --dsm " + (dir / "rotated.tif").string() + out, "rotated"},
