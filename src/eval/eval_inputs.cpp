@@ -55,6 +55,8 @@ Status readSampledDsm(const std::string& path, int64_t sampling, SampledDsm* out
   // A Float32 band stores the nodata value rounded to float.
   const double nodataF = static_cast<double>(static_cast<float>(nodata));
   auto isValid = [&](double v) { return std::isfinite(v) && !(hasNodata && (v == nodata || v == nodataF)); };
+  // Heights are stored values times the band's scale plus its offset.
+  const double scale = band->GetScale(), offset = band->GetOffset();
 
   out->z.assign(static_cast<size_t>(out->Ws * out->Hs), std::nan(""));
   out->xs.resize(static_cast<size_t>(out->Ws));
@@ -78,7 +80,7 @@ Status readSampledDsm(const std::string& path, int64_t sampling, SampledDsm* out
       for (int64_t c = 0; c < W; ++c) {
         double v = strip[static_cast<size_t>(r * W + c)];
         if (!isValid(v)) continue;
-        sum[static_cast<size_t>(c / s)] += v;
+        sum[static_cast<size_t>(c / s)] += v * scale + offset;
         ++count[static_cast<size_t>(c / s)];
       }
     for (int64_t i = 0; i < out->Ws; ++i)

@@ -154,6 +154,7 @@ nlohmann::json inputToJson(const RasterInfo& r) {
                       {"pixel_size", {r.pixelWidth(), r.pixelHeight()}},
                       {"bounds", {r.west(), r.south(), r.east(), r.north()}}};
   j["nodata"] = r.hasNodata ? nlohmann::json(r.nodata) : nlohmann::json(nullptr);
+  if (r.bands == 1) j["height_scale_offset"] = {r.scale, r.offset};  // height = stored * scale + offset
   return j;
 }
 

@@ -74,6 +74,8 @@ Status inspectRaster(const std::string& path, const std::string& option, RasterI
   int has = 0;
   info.nodata = band->GetNoDataValue(&has);
   info.hasNodata = has != 0;
+  info.scale = band->GetScale();
+  info.offset = band->GetOffset();
   band->GetBlockSize(&info.blockWidth, &info.blockHeight);
   *out = info;
   return Status::ok();
@@ -257,8 +259,17 @@ Status TileReader::readHeights(const PixelRect& window, HeightGrid* grid) {
   }
   const bool hasNodata = m.dsmInfo.hasNodata;
   const float nodata = static_cast<float>(m.dsmInfo.nodata);
+  // Stored values to heights (band scale and offset, e.g. centimetres in
+  // UInt16); nodata is compared with the stored value, as GDAL defines it.
+  const double scale = m.dsmInfo.scale, offset = m.dsmInfo.offset;
+  const bool rescale = scale != 1.0 || offset != 0.0;
+  if (rescale) {
+    for (float& v : m.original)
+      v = std::isfinite(v) && !(hasNodata && v == nodata) ? static_cast<float>(double(v) * scale + offset)
+                                                         : std::numeric_limits<float>::quiet_NaN();
+  }
   auto validValue = [&](float v) {
-    return std::isfinite(v) && std::fabs(v) <= kMaxValidHeight && !(hasNodata && v == nodata);
+    return std::isfinite(v) && std::fabs(v) <= kMaxValidHeight && (rescale || !(hasNodata && v == nodata));
   };
   grid->width = static_cast<int>(window.width());
   grid->height = static_cast<int>(window.height());

@@ -31,7 +31,8 @@ struct RasterInfo {
   std::string crsWkt;                    // empty when the raster has no CRS
   std::string crsName;                   // e.g. "EPSG:2154" or the CRS's name
   bool hasNodata = false;
-  double nodata = 0;
+  double nodata = 0;                    // in stored units (before scale and offset)
+  double scale = 1, offset = 0;         // band 1: height = stored * scale + offset
   int blockWidth = 0, blockHeight = 0;  // band 1's natural block
 
   double west() const { return geotransform[0]; }
@@ -82,7 +83,8 @@ class TileReader {
                      std::unique_ptr<TileReader>* out);
 
   // Reads the sampled pixels of `window` (sampled pixel indices) into `grid`:
-  // z (mean of the valid original pixels of each s x s block; NaN where none
+  // z (mean of the valid original pixels of each s x s block, each as the
+  // band's scale and offset make it, stored * scale + offset; NaN where none
   // is valid: nodata, NaN, infinite or beyond kMaxValidHeight), xs and ys.
   // `colors` is cleared.
   Status readHeights(const PixelRect& window, HeightGrid* grid);
