@@ -27,6 +27,7 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <limits>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -141,7 +142,10 @@ Status makeLevelContext(const RunContext& base, int level, RunContext* out) {
   return Status::ok();
 }
 
-// tileset.json over the leaves (level 0) and the parent levels.
+// tileset.json over the leaves (level 0) and the parent levels. A tile
+// without triangles (all nodata) has no content there, and a tile with
+// neither content nor children is left out, so that viewers fetch nothing
+// empty (its .glb is still written); the root stays.
 Status writeTileset(const RunContext& ctx, const std::vector<const RunContext*>& levelCtx,
                     const std::vector<std::vector<TileResult>>& levels) {
   std::vector<TilesetNode> nodes;
@@ -149,16 +153,18 @@ Status writeTileset(const RunContext& ctx, const std::vector<const RunContext*>&
   for (std::size_t L = 0; L < levels.size(); ++L) {
     const RunContext& lc = *levelCtx[L];
     nodeOf[L].assign(levels[L].size(), -1);
+    const bool rootLevel = L + 1 == levels.size();
     for (std::size_t i = 0; i < levels[L].size(); ++i) {
       const TileResult& r = levels[L][i];
       if (!r.status.isOk() || r.files.empty()) continue;
       const TileKey k = lc.plan.keyOf(static_cast<int64_t>(i));
       TilesetNode n;
-      n.uri = "tiles/" + (L == 0 ? std::string() : "lod" + std::to_string(L) + "/") + k.name() + ".glb";
+      const bool hasContent = r.trianglesOut > 0;
+      if (hasContent) n.uri = "tiles/" + (L == 0 ? std::string() : "lod" + std::to_string(L) + "/") + k.name() + ".glb";
       n.ground = lc.coreGround(k);
-      n.zmin = r.zmin;
-      n.zmax = r.zmax;
-      n.geometricError = L == 0 ? 0.0 : r.error.max;
+      n.zmin = hasContent ? r.zmin : std::numeric_limits<double>::infinity();
+      n.zmax = hasContent ? r.zmax : -std::numeric_limits<double>::infinity();
+      n.geometricError = L == 0 || !hasContent ? 0.0 : r.error.max;
       if (L > 0) {
         for (int64_t dr = 0; dr < 2; ++dr)
           for (int64_t dc = 0; dc < 2; ++dc) {
@@ -174,6 +180,8 @@ Status writeTileset(const RunContext& ctx, const std::vector<const RunContext*>&
             n.zmax = std::max(n.zmax, nodes[static_cast<std::size_t>(child)].zmax);
           }
       }
+      if (!hasContent && n.children.empty() && !rootLevel) continue;
+      if (!(n.zmin <= n.zmax)) n.zmin = n.zmax = 0;  // an empty root
       nodeOf[L][i] = static_cast<int>(nodes.size());
       nodes.push_back(std::move(n));
     }

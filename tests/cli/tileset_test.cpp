@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <cstring>
 #include <functional>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
 #include <nlohmann/json.hpp>
 
 #include "glb_mesh.hpp"
@@ -184,6 +186,52 @@ TEST(Tileset, ParentLevelsAreWatertightHeightFieldsInsideTheirBoxes) {
     EXPECT_EQ(crack, 0) << "level " << level;
     if (level < 3) EXPECT_GT(shared, 0) << "level " << level;
   }
+}
+
+TEST(Tileset, EmptyTilesAreLeftOutOfTheTree) {
+  // The west half of the DSM is nodata: its leaves (and the parents over
+  // nothing but them) have no triangle, and viewers should not fetch them.
+  // Their .glb files are still written (the output layout), but the tree
+  // holds only tiles with content, or parents of such tiles.
+  auto dir = test::tempDir("tileset_half_empty");
+  const std::string dsm = (dir / "half.tif").string();
+  {
+    GDALAllRegister();
+    GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(dsm.c_str(), 96, 64, 1, GDT_Float32, nullptr);
+    double gt[6] = {870000, 0.5, 0, 6617000, 0, -0.5};
+    ds->SetGeoTransform(gt);
+    OGRSpatialReference srs;
+    srs.importFromEPSG(2154);
+    ds->SetSpatialRef(&srs);
+    std::vector<float> z(96 * 64);
+    for (int j = 0; j < 64; ++j)
+      for (int i = 0; i < 96; ++i) z[j * 96 + i] = i < 48 ? -9999.0f : float(200 + 0.3 * i + ((i * j) % 7) * 0.4);
+    ds->GetRasterBand(1)->SetNoDataValue(-9999);
+    EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 96, 64, z.data(), 96, 64, GDT_Float32, 0, 0, nullptr), CE_None);
+    GDALClose(ds);
+  }
+  auto out = test::tempDir("tileset_half_empty_out");
+  auto r = test::runLandmesh("run --quiet --tile-size 16 --overlap 2 --formats 3dtiles --dsm " + dsm + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(out / "tiles" / "0_0.glb"));  // empty, but written
+  const json t = json::parse(test::readText(out / "tileset.json"));
+  int leaves = 0;
+  std::function<void(const json&)> walk = [&](const json& n) {
+    const bool hasContent = n.contains("content");
+    if (hasContent) {
+      test::GlbMesh mesh;
+      ASSERT_TRUE(test::readGlbMesh(test::readText(out / n["content"]["uri"].get<std::string>()), &mesh));
+      EXPECT_FALSE(mesh.triangles.empty()) << n["content"]["uri"];
+    }
+    if (!n.contains("children")) {
+      EXPECT_TRUE(hasContent) << "a leaf without content";
+      ++leaves;
+      return;
+    }
+    for (const json& c : n["children"]) walk(c);
+  };
+  walk(t["root"]);
+  EXPECT_EQ(leaves, 3 * 4) << "the east half's 3 x 4 leaves";
 }
 
 }  // namespace
