@@ -365,7 +365,7 @@ class Simplifier {
   mutable SimplifyStats stats_;
   // forEachNewTriangle's gathered corners; meshEpoch_ changes with every
   // change of triangles or positions.
-  struct FanTri { Vec3 q[3]; int self = 0; };
+  struct FanTri { Vec3 u, w; };  // the triangle is (moving vertex, u, w), counter-clockwise
   struct FanCache {
     uint32_t removed = kNone, kept = kNone;
     uint64_t epoch = 0;
@@ -731,22 +731,15 @@ bool Simplifier::forEachNewTriangle(const Plan& p, F&& f) const {
       for (uint32_t t : vt_.of(self)) {
         const Tri& tr = mesh_.triangles[t];
         if (tr.v[0] == other || tr.v[1] == other || tr.v[2] == other) continue;
-        FanTri ft;
-        for (int k = 0; k < 3; ++k) {
-          ft.q[k] = mesh_.positions[tr.v[k]];
-          if (tr.v[k] == self) ft.self = k;
-        }
-        fan_.tris.push_back(ft);
+        const int k = tr.v[0] == self ? 0 : (tr.v[1] == self ? 1 : 2);
+        fan_.tris.push_back({mesh_.positions[tr.v[(k + 1) % 3]], mesh_.positions[tr.v[(k + 2) % 3]]});
       }
       if (side == 0) fan_.removedSide = fan_.tris.size();
     }
   }
   const std::size_t end = keptMoves ? fan_.tris.size() : fan_.removedSide;
-  for (std::size_t i = 0; i < end; ++i) {
-    Vec3 q[3] = {fan_.tris[i].q[0], fan_.tris[i].q[1], fan_.tris[i].q[2]};
-    q[fan_.tris[i].self] = p.pos;
-    if (!f(q[0], q[1], q[2])) return false;
-  }
+  for (std::size_t i = 0; i < end; ++i)
+    if (!f(p.pos, fan_.tris[i].u, fan_.tris[i].w)) return false;
   return true;
 }
 
