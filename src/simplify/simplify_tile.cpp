@@ -305,6 +305,13 @@ class Simplifier {
   void buildBlockPlanes();
   bool triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const;
   double cost(const Plan& p) const;
+  // The parts of an edge's cost that do not depend on the placement.
+  struct EdgeCost {
+    Quadric q;          // quadric_[a] + quadric_[b]
+    double color = 0;   // colorWeight2_ * merged colour error (0 without colour)
+  };
+  EdgeCost edgeCostOf(uint32_t a, uint32_t b) const;
+  double costAt(const EdgeCost& c, const Vec3& pos) const;
   // Collapse.
   void collapse(const Plan& p);
   // The two queues.
@@ -928,12 +935,21 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
   });
 }
 
-double Simplifier::cost(const Plan& p) const {
-  const Vec3 l = local(p.pos);
-  double e = (quadric_[p.removed] + quadric_[p.kept]).eval(l.x, l.y, l.z);
-  if (useColor_) e += colorWeight2_ * mergedColorError(color_[p.removed], color_[p.kept]);
+Simplifier::EdgeCost Simplifier::edgeCostOf(uint32_t a, uint32_t b) const {
+  EdgeCost c;
+  c.q = quadric_[a] + quadric_[b];
+  if (useColor_) c.color = colorWeight2_ * mergedColorError(color_[a], color_[b]);
+  return c;
+}
+
+double Simplifier::costAt(const EdgeCost& c, const Vec3& pos) const {
+  const Vec3 l = local(pos);
+  double e = c.q.eval(l.x, l.y, l.z);
+  if (useColor_) e += c.color;
   return e;
 }
+
+double Simplifier::cost(const Plan& p) const { return costAt(edgeCostOf(p.removed, p.kept), p.pos); }
 
 void Simplifier::collapse(const Plan& p) {
   const uint32_t r = p.removed, k = p.kept;
@@ -1073,16 +1089,15 @@ Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
   ++stats_.edgeEvaluations;
   const int shared = sharedTriangles(a, b);
   if (shared < 1) return best;
+  const EdgeCost ec = edgeCostOf(a, b);
   auto consider = [&](uint32_t r, uint32_t k, const Vec3& pos) {
-    Plan p{r, k, pos, 0};
-    p.cost = cost(p);
+    Plan p{r, k, pos, costAt(ec, pos)};
     if (p.cost < best.cost && fanStaysValid(p)) best = p;
   };
   if (kind_[a] == kFree && kind_[b] == kFree) {
     const uint32_t k = std::min(a, b), r = std::max(a, b);
-    const Quadric q = quadric_[a] + quadric_[b];
     double x, y, z;
-    if (q.minimizer(&x, &y, &z)) consider(r, k, {x + origin_.x, y + origin_.y, z + origin_.z});
+    if (ec.q.minimizer(&x, &y, &z)) consider(r, k, {x + origin_.x, y + origin_.y, z + origin_.z});
     const Vec3& pa = mesh_.positions[a];
     const Vec3& pb = mesh_.positions[b];
     consider(r, k, pa);
@@ -1102,20 +1117,22 @@ Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
 // cost, so the pop order is the one of exact costs.
 double Simplifier::estimateEdge(uint32_t a, uint32_t b) {
   if (kind_[a] == kFree && kind_[b] == kFree) {
-    const uint32_t k = std::min(a, b), r = std::max(a, b);
-    const Quadric q = quadric_[a] + quadric_[b];
+    const EdgeCost ec = edgeCostOf(a, b);
     const Vec3& pa = mesh_.positions[a];
     const Vec3& pb = mesh_.positions[b];
-    double best = std::min({cost({r, k, pa, 0}), cost({r, k, pb, 0}),
-                            cost({r, k, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2}, 0})});
+    double best = std::min({costAt(ec, pa), costAt(ec, pb),
+                            costAt(ec, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2})});
     double x, y, z;
-    if (q.minimizer(&x, &y, &z)) best = std::min(best, cost({r, k, {x + origin_.x, y + origin_.y, z + origin_.z}, 0}));
+    if (ec.q.minimizer(&x, &y, &z)) best = std::min(best, costAt(ec, {x + origin_.x, y + origin_.y, z + origin_.z}));
     return best;
   }
   const int shared = sharedTriangles(a, b);
+  const bool ab = mayRemoveOnto(a, b, shared), ba = mayRemoveOnto(b, a, shared);
+  if (!ab && !ba) return kInf;
+  const EdgeCost ec = edgeCostOf(a, b);
   double best = kInf;
-  if (mayRemoveOnto(a, b, shared)) best = cost({a, b, mesh_.positions[b], 0});
-  if (mayRemoveOnto(b, a, shared)) best = std::min(best, cost({b, a, mesh_.positions[a], 0}));
+  if (ab) best = costAt(ec, mesh_.positions[b]);
+  if (ba) best = std::min(best, costAt(ec, mesh_.positions[a]));
   return best;
 }
 
