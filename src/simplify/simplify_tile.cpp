@@ -324,6 +324,13 @@ class Simplifier {
   bool errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double limit, TriError* out) const;
   int64_t flipPass();
   bool tryFlip(uint32_t t1, int e);
+  // Flip refusals that only depend on the two triangles: refused again
+  // while neither changed (triStamp_ bumps with every change of a triangle).
+  struct FlipRefusal {
+    uint32_t t2 = kNone, stamp1 = 0, stamp2 = 0;
+  };
+  std::vector<uint32_t> triStamp_;
+  std::vector<FlipRefusal> flipRefusals_;  // per triangle edge, 3 t + e
   void refitHeights(int passes, double growth, double limit);
   bool targetReached() const { return keptEstimate_ <= targetTriangles_; }
   // Ratio mode: triangle t's share of the count held against the target
@@ -980,7 +987,7 @@ void Simplifier::collapse(const Plan& p) {
   // The triangles that died are still listed by the apices of the edge.
   ringOf(k, ringC_);  // uses the old list of k: the apices are in it
   vt_.assign(k, listScratch_);
-  for (uint32_t t : listScratch_) triError_[t] = TriError{};
+  for (uint32_t t : listScratch_) triError_[t] = TriError{}, ++triStamp_[t];
   for (uint32_t w : ringC_) {
     if (w == r) continue;
     bool stale = false;
@@ -1242,6 +1249,10 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   const Tri tr1 = mesh_.triangles[t1];
   const uint32_t a = tr1.v[e], b = tr1.v[(e + 1) % 3], c = tr1.v[(e + 2) % 3];
   if (kind_[a] == kLocked || kind_[b] == kLocked) return false;
+  FlipRefusal& refusal = flipRefusals_[3 * std::size_t(t1) + e];
+  if (refusal.t2 != kNone && refusal.stamp1 == triStamp_[t1] && triAlive_[refusal.t2] &&
+      refusal.stamp2 == triStamp_[refusal.t2])
+    return false;
   // The other triangle on (a, b): it runs b -> a.
   uint32_t t2 = kNone, d = kNone;
   int onEdge = 0;
@@ -1254,7 +1265,12 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
         if (tr.v[(k + 1) % 3] == a) t2 = t, d = tr.v[(k + 2) % 3];
       }
   }
-  if (onEdge != 1 || t2 == kNone || t2 < t1 || c == d) return false;
+  if (onEdge != 1 || t2 == kNone) return false;
+  auto refuse = [&] {
+    refusal = {t2, triStamp_[t1], triStamp_[t2]};
+    return false;
+  };
+  if (t2 < t1 || c == d) return refuse();
   bool exists = false;
   for (uint32_t t : vt_.of(c)) {
     const Tri& tr = mesh_.triangles[t];
@@ -1265,7 +1281,7 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   const Vec3& pb = mesh_.positions[b];
   const Vec3& pc = mesh_.positions[c];
   const Vec3& pd = mesh_.positions[d];
-  if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) return false;
+  if (!hasMinHeight(pa, pd, pc, minHeight_) || !hasMinHeight(pd, pb, pc, minHeight_)) return refuse();
   auto cached = [&](uint32_t t, const Vec3& x, const Vec3& y, const Vec3& z) -> const TriError& {
     if (triError_[t].max < 0) errorOf(x, y, z, kInf, &triError_[t]);
     return triError_[t];
@@ -1278,7 +1294,7 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   // so flips back and forth are bounded by the number of passes.
   const double limit = std::max(e1.max, e2.max);
   TriError n1, n2;
-  if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) return false;
+  if (!errorOf(pa, pd, pc, limit, &n1) || !errorOf(pd, pb, pc, limit, &n2)) return refuse();
   // (a, b, c), (b, a, d) -> (a, d, c), (d, b, c).
   ++meshEpoch_;
   if (countRegion_) addKept(t1, -1), addKept(t2, -1);
@@ -1287,6 +1303,8 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   if (countRegion_) addKept(t1, +1), addKept(t2, +1);
   triError_[t1] = n1;
   triError_[t2] = n2;
+  ++triStamp_[t1];
+  ++triStamp_[t2];
   auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
     listScratch_.clear();
     for (uint32_t t : vt_.of(v))
@@ -1488,6 +1506,8 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   keptEstimate_ = 0;
   for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) addKept(t, +1);
   triError_.assign(mesh_.triangles.size(), TriError{});
+  triStamp_.assign(mesh_.triangles.size(), 0);
+  flipRefusals_.assign(3 * mesh_.triangles.size(), FlipRefusal{});
   flipped_.assign(n, 0);
   witness_.assign(n, kNone);
   // Each vertex's first witness is its own pixel: removing a vertex that the
