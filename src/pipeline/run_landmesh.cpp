@@ -27,11 +27,11 @@
 #include <malloc.h>
 
 #include <algorithm>
-#include <limits>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 
 #include "landmesh/io/atomic_file.hpp"

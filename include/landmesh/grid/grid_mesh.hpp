@@ -30,8 +30,8 @@ struct GridCorner {
 };
 
 // The triangles of buildGridMesh(grid), in its order, without building the
-// mesh: f(corners) for each, corners[k] the column, row and vertex of the
-// triangle's k-th vertex (counter-clockwise seen from above). Rows arrive in
+// mesh: f(corners) for each, corners[k] the column, row, grid index and
+// vertex of the triangle's k-th vertex (counter-clockwise seen from above). Rows arrive in
 // order: every triangle of cell row j before any of row j + 1. Memory: two
 // rows of indices.
 template <class F>
