@@ -260,17 +260,13 @@ Status TileReader::readHeights(const PixelRect& window, HeightGrid* grid) {
   const bool hasNodata = m.dsmInfo.hasNodata;
   const float nodata = static_cast<float>(m.dsmInfo.nodata);
   // Stored values to heights (band scale and offset, e.g. centimetres in
-  // UInt16); nodata is compared with the stored value, as GDAL defines it.
+  // UInt16; exact when they are 1 and 0), nodata to NaN: nodata is a stored
+  // value, as GDAL defines it.
   const double scale = m.dsmInfo.scale, offset = m.dsmInfo.offset;
-  const bool rescale = scale != 1.0 || offset != 0.0;
-  if (rescale) {
-    for (float& v : m.original)
-      v = std::isfinite(v) && !(hasNodata && v == nodata) ? static_cast<float>(double(v) * scale + offset)
-                                                         : std::numeric_limits<float>::quiet_NaN();
-  }
-  auto validValue = [&](float v) {
-    return std::isfinite(v) && std::fabs(v) <= kMaxValidHeight && (rescale || !(hasNodata && v == nodata));
-  };
+  for (float& v : m.original)
+    v = std::isfinite(v) && !(hasNodata && v == nodata) ? static_cast<float>(double(v) * scale + offset)
+                                                       : std::numeric_limits<float>::quiet_NaN();
+  auto validValue = [](float v) { return std::isfinite(v) && std::fabs(v) <= kMaxValidHeight; };
   grid->width = static_cast<int>(window.width());
   grid->height = static_cast<int>(window.height());
   grid->z.assign(static_cast<std::size_t>(grid->width) * static_cast<std::size_t>(grid->height), 0.0f);
