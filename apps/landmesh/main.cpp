@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   double maxError = run.simplifyOptions.maxError;
   double ratio = 0;
   bool noSimplify = false;
+  std::string simplifyMethod = "qem";
   CLI::App* runCmd = app.add_subcommand("run", "Mesh a DSM (+ orthophoto) into tiles under --out");
   runCmd->add_option("--dsm", run.dsmPath, "DSM raster (one band of heights, metres; any GDAL format)")
       ->required();
@@ -70,6 +71,10 @@ int main(int argc, char** argv) {
       runCmd->add_option("--ratio", ratio, "Instead of --max-error: keep this FRACTION of the grid's triangles (0..1]");
   maxErrorOpt->excludes(ratioOpt);
   runCmd->add_flag("--no-simplify", noSimplify, "Keep the full grid mesh (two triangles per sampled pixel)");
+  runCmd->add_option("--simplify-method", simplifyMethod,
+                     "qem: the paper's improved quadric error metric; greedy: greedy insertion alone (the same "
+                     "--max-error bound, several times faster, several times the triangles)")
+      ->capture_default_str();
   runCmd->add_option("--color-weight", run.simplifyOptions.colorWeight,
                      "Weight of orthophoto colour in the simplification error (0 = geometry only)")
       ->capture_default_str();
@@ -144,6 +149,8 @@ int main(int argc, char** argv) {
     landmesh::Status s = landmesh::parseFormats(formats, &run.formats);
     if (!s.isOk()) return report(s);
     s = landmesh::parseGlbCompression(glbCompression, &run.glb);
+    if (!s.isOk()) return report(s);
+    s = landmesh::parseSimplifyMethod(simplifyMethod, &run.simplifyOptions.method);
     if (!s.isOk()) return report(s);
     if (*ratioOpt) {
       if (!(ratio > 0.0 && ratio <= 1.0)) return report(landmesh::Status::badInput("--ratio must be in (0, 1]"));

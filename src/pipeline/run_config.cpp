@@ -65,4 +65,19 @@ std::string glbCompressionName(const GlbOptions& o) {
   return "none";
 }
 
+Status parseSimplifyMethod(const std::string& name, SimplifyMethod* out) {
+  if (name == "qem") *out = SimplifyMethod::kImproved;
+  else if (name == "greedy") *out = SimplifyMethod::kGreedy;
+  else return Status::badInput("--simplify-method: unknown method '" + name + "' (available: qem, greedy)");
+  return Status::ok();
+}
+
+std::string simplifyMethodName(SimplifyMethod method) {
+  switch (method) {
+    case SimplifyMethod::kGreedy: return "greedy";
+    case SimplifyMethod::kPlainHeap: return "plain-heap";
+    default: return "qem";
+  }
+}
+
 }  // namespace landmesh

@@ -168,11 +168,15 @@ nlohmann::json runFingerprint(const RunContext& ctx) {
     return {{"path", abs.string()}, {"bytes", static_cast<int64_t>(size)}, {"mtime", static_cast<int64_t>(mtime)}};
   };
   const RunConfig& c = ctx.config;
+  nlohmann::json simplify = {c.simplify, c.simplifyOptions.maxError, c.simplifyOptions.ratio,
+                             c.simplifyOptions.colorWeight};
+  // Named only when not the default, so that earlier runs' folders still resume.
+  if (c.simplifyOptions.method != SimplifyMethod::kImproved) simplify.push_back(simplifyMethodName(c.simplifyOptions.method));
   return {{"version", LANDMESH_VERSION},
           {"dsm", file(c.dsmPath)},
           {"ortho", file(c.orthoPath)},
           {"tiling", {c.tiling.tileSize, c.tiling.overlap, c.tiling.sampling}},
-          {"simplify", {c.simplify, c.simplifyOptions.maxError, c.simplifyOptions.ratio, c.simplifyOptions.colorWeight}},
+          {"simplify", simplify},
           {"stitch_epsilon", c.stitchOptions.epsilon},
           {"formats", formatNames(c.formats)},
           {"glb_compression", glbCompressionName(c.glb)},
@@ -205,6 +209,7 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
                             {"overlap", c.tiling.overlap},
                             {"sampling", c.tiling.sampling},
                             {"simplify", c.simplify},
+                            {"simplify_method", simplifyMethodName(c.simplifyOptions.method)},
                             {"formats", formatNames(c.formats)},
                             {"glb_compression", glbCompressionName(c.glb)},
                             {"threads", threads},

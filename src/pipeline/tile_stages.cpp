@@ -59,7 +59,10 @@ void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile) {
   StageTimer timer(tile.result.seconds.read);
   const PixelRect window = ctx.plan.meshWindow(tile.result.key);
   Status s = reader.readHeights(window, &tile.grid);
-  const bool wantColors = ctx.config.simplify && ctx.config.simplifyOptions.colorWeight > 0 && reader.hasOrtho();
+  // Colours join the simplification error (kGreedy has none).
+  const SimplifyOptions& so = ctx.config.simplifyOptions;
+  const bool wantColors =
+      ctx.config.simplify && so.colorWeight > 0 && so.method != SimplifyMethod::kGreedy && reader.hasOrtho();
   if (s.isOk() && wantColors) s = reader.readColors(window, &tile.grid);
   if (!s.isOk()) fail(tile.result, s);
 }

@@ -56,6 +56,9 @@ namespace {
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Greedy insertion in ratio mode goes on until the triangle target or this
+// error (metres: rounding; greedyInsertionMesh refuses bounds under 1e-7).
+constexpr double kGreedyRatioFloor = 1e-6;
 
 double threadCpuSeconds() {
   timespec ts{};
@@ -271,6 +274,7 @@ class Simplifier {
   TileMesh run(SimplifyStats* stats);
 
  private:
+  bool greedyOnly(TileMesh* out);
   // Setup.
   void initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner);
   void initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner);
@@ -332,6 +336,7 @@ class Simplifier {
   std::vector<uint32_t> triStamp_;
   std::vector<FlipRefusal> flipRefusals_;  // per triangle edge, 3 t + e
   void refitHeights(int passes, double growth, double limit);
+  int64_t trianglesInRegion_ = 0;  // the grid triangles the ratio target is a share of
   bool targetReached() const { return keptEstimate_ <= targetTriangles_; }
   // Ratio mode: triangle t's share of the count held against the target
   // (SimplifyOptions::ratioRegion); 1 for every triangle without a region.
@@ -1415,8 +1420,30 @@ TileMesh Simplifier::compactResult() {
   return out;
 }
 
+// SimplifyMethod::kGreedy: greedy insertion alone, to the bound (error
+// mode) or to the triangle target (ratio mode, down to rounding error).
+// False where it cannot run (see greedyInsertionMesh).
+bool Simplifier::greedyOnly(TileMesh* out) {
+  if (!opt_.bordersSlide) return false;  // it keeps only the border vertices it inserts
+  GreedyInsertionOptions gio;
+  if (opt_.ratio > 0) {
+    gio.bound = kGreedyRatioFloor;
+    // The target counts what the region keeps; greedy insertion counts the
+    // whole window's triangles (about evenly dense): scaled by the region's
+    // share of the grid's triangles, plus the pieces of the triangles the
+    // cut splits, a tile ends near the target (town 2048^2 at 0.01: 0.0102
+    // kept unscaled).
+    double share = 1.0;
+    if (countRegion_ && stats_.trianglesIn > 0) share = std::min(1.0, double(trianglesInRegion_) / double(stats_.trianglesIn));
+    gio.maxTriangles = std::max<int64_t>(std::llround(share * double(targetTriangles_)), 1);
+  } else {
+    gio.bound = opt_.maxError;
+  }
+  return fromGrid_ ? greedyInsertionFromGrid(grid_, out, gio) : greedyInsertionMesh(grid_, mesh_, out, gio);
+}
+
 TileMesh Simplifier::run(SimplifyStats* stats) {
-  const bool bulkStage = opt_.method == SimplifyMethod::kImproved && opt_.predecimate &&
+  const bool bulkStage = opt_.method != SimplifyMethod::kPlainHeap && opt_.predecimate &&
                          int64_t(grid_.width) * grid_.height >= opt_.predecimateMinPixels;
   // From the grid: the grid mesh's triangle count and its first triangle's
   // first height, without the mesh.
@@ -1440,7 +1467,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   }
   origin_ = {grid_.xs.front(), grid_.ys.back(), fromGrid_ ? firstZ : mesh_.positions[mesh_.triangles[0].v[0]].z};
   useColor_ = (fromGrid_ ? grid_.hasColors() : mesh_.hasColors()) && opt_.colorWeight > 0 &&
-              opt_.method == SimplifyMethod::kImproved;
+              opt_.method != SimplifyMethod::kPlainHeap;  // kGreedy: for its fallback to kImproved
   colorWeight2_ = opt_.colorWeight * opt_.colorWeight;
   // 1e-4 pixel: a triangle keeps its orientation when written with 1 um
   // precision (OBJ, VRML text), and never becomes a sliver in a viewer.
@@ -1460,6 +1487,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
       }
     }
   }
+  trianglesInRegion_ = trianglesInRegion;
   targetTriangles_ = opt_.ratio > 0 ? static_cast<int64_t>(std::llround(opt_.ratio * trianglesInRegion)) : 0;
   double tick = threadCpuSeconds();
   auto lap = [&](double* into) {
@@ -1467,6 +1495,16 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     *into += now - tick;
     tick = now;
   };
+  if (opt_.method == SimplifyMethod::kGreedy) {
+    TileMesh out;
+    if (greedyOnly(&out)) {
+      lap(&stats_.predecimateSeconds);
+      stats_.trianglesAfterPredecimation = stats_.trianglesOut = static_cast<int64_t>(out.triangles.size());
+      if (stats) *stats = stats_;
+      return out;
+    }
+    opt_.method = SimplifyMethod::kImproved;  // a window greedy insertion cannot take
+  }
   TileMesh gridMesh;  // the input, when mesh_ is its pre-decimation
   std::vector<uint32_t> owner;
   if (bulkStage) {

@@ -136,9 +136,14 @@ TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {
   ASSERT_EQ(test::runLandmesh(runArgs(out) + " --resume").exitCode, 0);
   EXPECT_EQ(outputs(out), ref);
   // Other options: refused, naming --resume.
-  auto other = test::runLandmesh(runArgs(out) + " --resume --max-error 0.3");
-  EXPECT_EQ(other.exitCode, 2);
-  EXPECT_NE(other.err.find("--resume"), std::string::npos) << other.err;
+  for (const char* options : {" --max-error 0.3", " --simplify-method greedy"}) {
+    auto other = test::runLandmesh(runArgs(out) + " --resume" + options);
+    EXPECT_EQ(other.exitCode, 2) << options;
+    EXPECT_NE(other.err.find("--resume"), std::string::npos) << options << other.err;
+  }
+  // The default method named: the same run.
+  EXPECT_EQ(test::runLandmesh(runArgs(out) + " --resume --simplify-method qem").exitCode, 0);
+  EXPECT_EQ(outputs(out), ref);
 }
 
 TEST(Robustness, WriteFailureIsNamedExitsOneAndResumes) {

@@ -158,6 +158,58 @@ TEST(RunEndToEnd, RatioKeepsThatShareOfTheGridsTriangles) {
   }
 }
 
+// --simplify-method greedy: greedy insertion alone in every tile, the
+// seams cut and stitched as with qem: watertight, within --max-error, more
+// triangles than qem, named in report.json; with --ratio it ends near F.
+TEST(RunEndToEnd, GreedyMethodIsWatertightWithinErrorAndSaid) {
+  auto scene = test::tempDir("town_greedy");
+  TownOptions o;
+  o.width = 900;
+  o.height = 700;
+  ASSERT_TRUE(writeTownGeoTiffs(o, (scene / "dsm.tif").string(), (scene / "ortho.tif").string()).isOk());
+  const std::string dsm = (scene / "dsm.tif").string(), ortho = (scene / "ortho.tif").string();
+  int64_t triangles[2] = {0, 0};
+  for (const char* method : {"qem", "greedy"}) {
+    SCOPED_TRACE(method);
+    auto out = test::tempDir(std::string("town_greedy_out_") + method);
+    auto r = test::runLandmesh("run --quiet --tile-size 256 --overlap 8 --simplify-method " + std::string(method) +
+                               " --dsm " + dsm + " --ortho " + ortho + " --out " + out.string());
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EvalReport e = evaluate(out, dsm, ortho);
+    expectWatertightHeightField(e);
+    EXPECT_LE(e.maxError, 0.5 + 1e-4);  // OBJ heights have 4 decimals
+    EXPECT_LT(e.textureMeanAbs, 8.0);
+    auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+    EXPECT_EQ(report["options"]["simplify_method"], method);
+    EXPECT_LE(report["max_error"].get<double>(), 0.5);
+    triangles[std::string(method) == "greedy"] = report["triangles_out"].get<int64_t>();
+    EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 20);
+  }
+  EXPECT_GT(triangles[1], triangles[0]);
+  auto out = test::tempDir("town_greedy_ratio");
+  auto r = test::runLandmesh("run --quiet --tile-size 256 --overlap 8 --simplify-method greedy --ratio 0.01 --dsm " +
+                             dsm + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  const double kept = report["triangles_out"].get<double>() / report["triangles_in"].get<double>();
+  EXPECT_LE(kept, 0.01);
+  EXPECT_GE(kept, 0.85 * 0.01);
+  expectWatertightHeightField(evaluate(out, dsm, ""));
+}
+
+TEST(RunEndToEnd, GreedyMethodOnBresseKeepsItsHolesAndTheBound) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  auto out = test::tempDir("bresse_greedy");
+  auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --simplify-method greedy --dsm " + dsm +
+                             " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EvalReport e = evaluate(out, dsm, "");
+  expectWatertightHeightField(e);
+  EXPECT_LE(e.maxError, 0.5 + 1e-4);
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 2);
+}
+
 // A budget below what the exact nodata outlines need is said on the
 // summary line, with the share kept.
 TEST(RunEndToEnd, UnreachableRatioIsSaid) {
@@ -406,6 +458,7 @@ TEST(RunEndToEnd, BadUsageAndBadInputExitTwoWithOneLineNamingIt) {
       {"run --dsm " + dsm + " --formats glb --glb-compression zip" + out, "--glb-compression"},
       {"run --dsm " + dsm + " --max-error -1" + out, "--max-error"},
       {"run --dsm " + dsm + " --ratio 2" + out, "--ratio"},
+      {"run --dsm " + dsm + " --simplify-method fast" + out, "--simplify-method"},
       {"run --dsm " + dsm + " --jpeg-quality 0" + out, "--jpeg-quality"},
       {"run --dsm " + dsm + " --max-error 1 --ratio 0.1" + out, "--ratio"},
       {"run --dsm " + dsm, "--out"},
@@ -458,7 +511,7 @@ TEST(RunEndToEnd, VersionAndHelp) {
   auto h = test::runLandmesh("run --help");
   EXPECT_EQ(h.exitCode, 0);
   for (const char* opt : {"--dsm", "--ortho", "--out", "--tile-size", "--overlap", "--sampling", "--max-error", "--ratio",
-                          "--formats", "--threads", "--jpeg-quality", "--quiet"}) {
+                          "--simplify-method", "--formats", "--threads", "--jpeg-quality", "--quiet"}) {
     EXPECT_NE(h.out.find(opt), std::string::npos) << opt;
   }
 }

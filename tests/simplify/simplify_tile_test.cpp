@@ -9,6 +9,7 @@
 
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
+#include "landmesh/simplify/greedy_insertion.hpp"
 #include "simplify/simplify_test_support.hpp"
 #include "test_support.hpp"
 
@@ -228,19 +229,63 @@ HeightGrid randomScene(uint32_t seed, int w, int h, double holeFraction) {
 }
 
 TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
-  for (uint32_t seed = 1; seed <= 6; ++seed) {
-    const HeightGrid g = randomScene(seed, 45 + 7 * seed, 40 + 5 * seed, seed % 2 ? 0.03 : 0.0);
-    const TileMesh in = buildGridMesh(g);
-    for (double maxError : {0.05, 0.3, 1.0}) {
-      SCOPED_TRACE("seed " + std::to_string(seed) + " maxError " + std::to_string(maxError));
-      SimplifyStats st;
-      const TileMesh out = simplifyTile(g, in, errorMode(maxError), &st);
-      expectTileInvariants(in, out, g);
-      const VerticalError e = measureVerticalError(out, g, windowRect(g));
-      EXPECT_EQ(e.samples, measureVerticalError(in, g, windowRect(g)).samples);
-      EXPECT_LE(e.max, maxError);
-      EXPECT_LT(st.trianglesOut, st.trianglesIn);
+  for (SimplifyMethod method : {SimplifyMethod::kImproved, SimplifyMethod::kGreedy})
+    for (uint32_t seed = 1; seed <= 6; ++seed) {
+      const HeightGrid g = randomScene(seed, 45 + 7 * seed, 40 + 5 * seed, seed % 2 ? 0.03 : 0.0);
+      const TileMesh in = buildGridMesh(g);
+      for (double maxError : {0.05, 0.3, 1.0}) {
+        SCOPED_TRACE("method " + std::to_string(int(method)) + " seed " + std::to_string(seed) + " maxError " +
+                     std::to_string(maxError));
+        SimplifyOptions o = errorMode(maxError);
+        o.method = method;
+        SimplifyStats st;
+        const TileMesh out = simplifyTile(g, in, o, &st);
+        expectTileInvariants(in, out, g);
+        const VerticalError e = measureVerticalError(out, g, windowRect(g));
+        EXPECT_EQ(e.samples, measureVerticalError(in, g, windowRect(g)).samples);
+        EXPECT_LE(e.max, maxError);
+        EXPECT_LT(st.trianglesOut, st.trianglesIn);
+      }
     }
+}
+
+// kGreedy is greedy insertion alone: the same bound as kImproved on a town
+// window, with more triangles (the exact heap's collapses and flips are
+// what it leaves out), and the bulk stage's mesh exactly.
+TEST(SimplifyTile, GreedyMethodIsTheBulkStageAlone) {
+  const HeightGrid g = test::townWindow(272, 0.0);
+  SimplifyOptions greedy = errorMode(0.5), qem = errorMode(0.5);
+  greedy.method = SimplifyMethod::kGreedy;
+  SimplifyStats sg, sq;
+  const TileMesh out = simplifyGrid(g, greedy, &sg);
+  const TileMesh reference = simplifyGrid(g, qem, &sq);
+  expectTileInvariants(buildGridMesh(g), out, g);
+  EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);
+  EXPECT_GT(sg.trianglesOut, sq.trianglesOut);
+  EXPECT_LT(sg.trianglesOut, sg.trianglesIn / 20);
+  EXPECT_EQ(sg.trianglesOut, sq.trianglesAfterPredecimation);
+  EXPECT_EQ(sg.heapCollapses + sg.bucketCollapses + sg.edgeFlips, 0);
+  TileMesh bulk;
+  GreedyInsertionOptions gio;
+  gio.bound = 0.5;
+  ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
+  EXPECT_TRUE(out == bulk);
+}
+
+// Where greedy insertion may not run, kGreedy is kImproved: locked
+// boundaries (3D Tiles parents) and unevenly spaced centres.
+TEST(SimplifyTile, GreedyMethodFallsBackWhereGreedyInsertionCannotRun) {
+  HeightGrid uneven = test::scene(4, 150, 130, false);
+  uneven.xs.back() -= 0.3 * (uneven.xs[1] - uneven.xs[0]);
+  const HeightGrid even = test::scene(2, 140, 150, true);
+  for (const HeightGrid* g : std::initializer_list<const HeightGrid*>{&uneven, &even}) {
+    SimplifyOptions greedy = errorMode(0.3), qem = errorMode(0.3);
+    greedy.method = SimplifyMethod::kGreedy;
+    if (g == &even) greedy.bordersSlide = qem.bordersSlide = false;
+    const TileMesh in = buildGridMesh(*g);
+    const TileMesh out = simplifyTile(*g, in, greedy);
+    EXPECT_TRUE(out == simplifyTile(*g, in, qem));
+    expectTileInvariants(in, out, *g);
   }
 }
 
@@ -257,10 +302,12 @@ TEST(SimplifyTile, BoundsBelowAMicrometreHold) {
   }
 }
 
+// (kGreedy without nodata: greedy insertion starts from every grid cell
+// next to a nodata pixel, and cannot go below that.)
 TEST(SimplifyTile, RatioModeStopsAtTarget) {
-  const HeightGrid g = randomScene(11, 80, 70, 0.02);
-  const TileMesh in = buildGridMesh(g);
-  for (SimplifyMethod method : {SimplifyMethod::kImproved, SimplifyMethod::kPlainHeap}) {
+  for (SimplifyMethod method : {SimplifyMethod::kImproved, SimplifyMethod::kPlainHeap, SimplifyMethod::kGreedy}) {
+    const HeightGrid g = randomScene(11, 80, 70, method == SimplifyMethod::kGreedy ? 0.0 : 0.02);
+    const TileMesh in = buildGridMesh(g);
     SimplifyOptions o;
     o.ratio = 0.05;
     o.method = method;
@@ -468,18 +515,23 @@ void checkRealTile(const std::string& dsm, const std::string& ortho) {
   HeightGrid g;
   ASSERT_TRUE(test::readDsm(dsm, ortho, &g));
   const TileMesh in = buildGridMesh(g);
-  for (double maxError : {0.1, 0.5}) {
-    SCOPED_TRACE("maxError " + std::to_string(maxError));
-    SimplifyStats st;
-    const TileMesh out = simplifyTile(g, in, errorMode(maxError), &st);
+  for (SimplifyMethod method : {SimplifyMethod::kImproved, SimplifyMethod::kGreedy}) {
+    for (double maxError : {0.1, 0.5}) {
+      SCOPED_TRACE("method " + std::to_string(int(method)) + " maxError " + std::to_string(maxError));
+      SimplifyOptions o = errorMode(maxError);
+      o.method = method;
+      SimplifyStats st;
+      const TileMesh out = simplifyTile(g, in, o, &st);
+      expectTileInvariants(in, out, g);
+      EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, maxError);
+      if (maxError >= 0.5) EXPECT_LT(st.trianglesOut, st.trianglesIn / 2);
+    }
+    SimplifyOptions o;
+    o.ratio = 0.005;
+    o.method = method;
+    const TileMesh out = simplifyTile(g, in, o);
     expectTileInvariants(in, out, g);
-    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, maxError);
-    if (maxError >= 0.5) EXPECT_LT(st.trianglesOut, st.trianglesIn / 3);
   }
-  SimplifyOptions o;
-  o.ratio = 0.005;
-  const TileMesh out = simplifyTile(g, in, o);
-  expectTileInvariants(in, out, g);
 }
 
 TEST(SimplifyTile, RealBresseVillage) {
@@ -522,7 +574,7 @@ TEST(SimplifyGrid, SameBytesAsSimplifyTileOfTheGridMesh) {
     ASSERT_TRUE(test::readDsm(filled, test::sharedData("ign-bresse-village/ortho_rgb_050cm_filled.tif"), &real));
     grids.push_back({"bresse filled", real});
   }
-  std::vector<std::pair<std::string, SimplifyOptions>> options(5);
+  std::vector<std::pair<std::string, SimplifyOptions>> options(7);
   options[0].first = "default";
   options[1].first = "ratio";
   options[1].second.ratio = 0.01;
@@ -532,6 +584,11 @@ TEST(SimplifyGrid, SameBytesAsSimplifyTileOfTheGridMesh) {
   options[3].second.method = SimplifyMethod::kPlainHeap;
   options[4].first = "tiny bound";
   options[4].second.maxError = 1e-12;
+  options[5].first = "greedy";
+  options[5].second.method = SimplifyMethod::kGreedy;
+  options[6].first = "greedy ratio";
+  options[6].second.method = SimplifyMethod::kGreedy;
+  options[6].second.ratio = 0.01;
   for (const auto& [gname, g] : grids)
     for (const auto& [oname, o] : options) {
       if (o.method == SimplifyMethod::kPlainHeap && g.width > 40) continue;  // slow, and the same path

@@ -31,6 +31,12 @@ std::vector<std::string> formatNames(const OutputFormats& formats);
 Status parseGlbCompression(const std::string& list, GlbOptions* out);
 std::string glbCompressionName(const GlbOptions& options);
 
+// Parses --simplify-method: "qem" (SimplifyMethod::kImproved, the paper's
+// improved quadric error metric) or "greedy" (SimplifyMethod::kGreedy).
+// kBadInput naming the option for anything else.
+Status parseSimplifyMethod(const std::string& name, SimplifyMethod* out);
+std::string simplifyMethodName(SimplifyMethod method);
+
 struct RunConfig {
   std::string dsmPath;
   std::string orthoPath;  // empty: untextured, colour plays no part

@@ -18,12 +18,19 @@
 
 namespace landmesh {
 
-// Which collapse strategy runs. kImproved (the default) is the paper's
-// method; kPlainHeap is plain Garland-Heckbert 1997 (one heap over every
-// edge, geometry only, no segmentation, no staged error bounds) kept as the
-// reference the benchmark compares against. Both keep every invariant of
-// simplifyTile (no flip, borders, holes) and honour maxError / ratio.
-enum class SimplifyMethod { kImproved, kPlainHeap };
+// Which strategy runs. kImproved (the default) is the paper's method;
+// kPlainHeap is plain Garland-Heckbert 1997 (one heap over every edge,
+// geometry only, no segmentation, no staged error bounds) kept as the
+// reference the benchmark compares against. kGreedy is the bulk stage alone
+// (greedy insertion, greedy_insertion.hpp): the same maxError bound in a
+// fraction of the time, with several times the triangles (town 512^2 at
+// 0.5 m: 11.3 k instead of 3.3 k triangles, 6 times as fast), window-border
+// vertices only at the corners and where inserted, no colour in the error;
+// with ratio it inserts until the target. Where greedy insertion cannot run
+// (unevenly spaced centres, windows under 3 x 3, !bordersSlide) kGreedy
+// falls back to kImproved. All keep every invariant of simplifyTile (no
+// flip, borders, holes) and honour maxError / ratio.
+enum class SimplifyMethod { kImproved, kPlainHeap, kGreedy };
 
 struct SimplifyOptions {
   static constexpr double kUnbounded = std::numeric_limits<double>::infinity();
