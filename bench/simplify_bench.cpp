@@ -39,7 +39,6 @@
 #include <vector>
 
 #include "landmesh/grid/grid_mesh.hpp"
-#include "landmesh/simplify/greedy_insertion.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/synth/town_generator.hpp"
 
@@ -308,23 +307,18 @@ int main(int argc, char** argv) {
     std::snprintf(label, sizeof label, "landmesh max-error %.3g", maxError);
     if (wanted("maxerror"))
       rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, bounded); }));
-    // Greedy insertion alone (the bulk stage of the improved method), at the same bound and budget.
-    auto greedy = [&](const HeightGrid& g, const TileMesh& m, double bound, int64_t maxTris) {
-      GreedyInsertionOptions go;
-      go.bound = bound;
-      go.maxTriangles = maxTris;
-      TileMesh out;
-      if (!greedyInsertionMesh(g, m, &out, go)) return m;
-      return out;
-    };
+    // --simplify-method greedy: greedy insertion alone (the bulk stage of the
+    // improved method), at the same bound and budget.
+    SimplifyOptions greedy = bounded;
+    greedy.method = SimplifyMethod::kGreedy;
     std::snprintf(label, sizeof label, "greedy max-error %.3g", maxError);
     if (wanted("greedy"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) { return greedy(g, m, maxError, 0); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, greedy); }));
+    SimplifyOptions greedyRatio = improved;
+    greedyRatio.method = SimplifyMethod::kGreedy;
     std::snprintf(label, sizeof label, "greedy ratio %.3g", ratio);
     if (wanted("greedyratio"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh m) {
-        return greedy(g, m, 1e-6, int64_t(std::llround(ratio * double(m.triangles.size()))));
-      }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, greedyRatio); }));
   }
 
   std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %8s %10s %8s\n", "input", "method", "tris in", "tris out", "RMSE m",

@@ -1450,9 +1450,9 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   int64_t gridTriangles = 0, gridVertices = 0;
   double firstZ = 0;
   if (fromGrid_ && bulkStage && grid_.width >= 3 && grid_.height >= 3) {
-    forEachGridTriangle(grid_, [&](const Tri&, const std::array<uint32_t, 3>& p) {
-      if (gridTriangles++ == 0) firstZ = double(grid_.z[p[0]]);
-    });
+    std::size_t firstPixel = 0;
+    gridTriangles = gridTriangleCount(grid_, &firstPixel);
+    if (gridTriangles > 0) firstZ = double(grid_.z[firstPixel]);
     gridVertices = std::count_if(grid_.z.begin(), grid_.z.end(), [](float z) { return !std::isnan(z); });
   }
   if (fromGrid_ && gridTriangles == 0) {

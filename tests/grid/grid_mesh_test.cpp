@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
 
 namespace landmesh {
 namespace {
@@ -77,6 +79,41 @@ TEST(GridMesh, CopiesColours) {
 TEST(GridMesh, DegenerateGridsGiveNoTriangles) {
   EXPECT_TRUE(buildGridMesh(makeGrid(1, 5, std::vector<float>(5, 1.0f))).triangles.empty());
   EXPECT_TRUE(buildGridMesh(makeGrid(5, 1, std::vector<float>(5, 1.0f))).triangles.empty());
+}
+
+}  // namespace
+}  // namespace landmesh
+
+
+namespace landmesh {
+namespace {
+
+// gridTriangleCount and gridTrianglesInCore against the mesh itself, on
+// random grids with nodata of every density (cells of 2, 3 and 4 valid
+// corners, nodata in the first cells).
+TEST(GridMesh, TriangleCountsAgreeWithTheMesh) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 2 + trial % 9, h = 2 + (trial * 5) % 11;
+    const float holes = 0.1f * float(trial % 8);
+    std::vector<float> z(std::size_t(w) * h);
+    for (float& v : z) v = u(rng) < holes ? std::numeric_limits<float>::quiet_NaN() : 10 * u(rng);
+    const HeightGrid g = makeGrid(w, h, z);
+    const TileMesh m = buildGridMesh(g);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    std::size_t first = std::size_t(-1);
+    EXPECT_EQ(gridTriangleCount(g, &first), int64_t(m.triangles.size()));
+    if (!m.triangles.empty()) EXPECT_EQ(double(g.z[first]), m.positions[m.triangles[0].v[0]].z);
+    else EXPECT_EQ(first, std::size_t(-1));
+    const Rect core{1.0, 1.0, w - 1.0, h - 1.5};
+    int64_t inCore = 0;
+    for (const Tri& t : m.triangles) {
+      const Vec3 &a = m.positions[t.v[0]], &b = m.positions[t.v[1]], &c = m.positions[t.v[2]];
+      inCore += inCoreHalfOpen(core, (a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0);
+    }
+    EXPECT_EQ(gridTrianglesInCore(g, core), inCore);
+  }
 }
 
 }  // namespace

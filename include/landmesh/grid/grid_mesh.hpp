@@ -97,12 +97,35 @@ inline bool inCoreHalfOpen(const Rect& core, double x, double y) {
 // (inCoreHalfOpen): a tile's share of the raster's grid triangles (the
 // report's triangles_in).
 inline int64_t gridTrianglesInCore(const HeightGrid& g, const Rect& core) {
-  const uint32_t w = uint32_t(g.width);
   int64_t n = 0;
-  forEachGridTriangle(g, [&](const Tri&, const std::array<uint32_t, 3>& p) {
-    n += inCoreHalfOpen(core, (g.xs[p[0] % w] + g.xs[p[1] % w] + g.xs[p[2] % w]) / 3.0,
-                        (g.ys[p[0] / w] + g.ys[p[1] / w] + g.ys[p[2] / w]) / 3.0);
+  forEachGridTriangleCorners(g, [&](const std::array<GridCorner, 3>& c) {
+    n += inCoreHalfOpen(core, (g.xs[c[0].col] + g.xs[c[1].col] + g.xs[c[2].col]) / 3.0,
+                        (g.ys[c[0].row] + g.ys[c[1].row] + g.ys[c[2].row]) / 3.0);
   });
+  return n;
+}
+
+// The number of triangles of buildGridMesh(g) (2 per cell of 4 valid
+// corners, 1 per cell of 3), without walking them; *firstPixel (when given)
+// is the grid index of the first corner of its first triangle, or
+// unchanged when there is none.
+inline int64_t gridTriangleCount(const HeightGrid& g, std::size_t* firstPixel = nullptr) {
+  if (g.width < 2 || g.height < 2) return 0;
+  int64_t n = 0;
+  for (int j = 0; j + 1 < g.height; ++j) {
+    const float* zn = &g.z[g.index(0, j)];
+    const float* zs = &g.z[g.index(0, j + 1)];
+    int west = !std::isnan(zn[0]) + !std::isnan(zs[0]);  // valid corners of the cell's west column
+    for (int i = 0; i + 1 < g.width; ++i) {
+      const int east = !std::isnan(zn[i + 1]) + !std::isnan(zs[i + 1]);
+      const int valid = west + east;
+      const int64_t add = valid == 4 ? 2 : valid == 3 ? 1 : 0;
+      if (add > 0 && n == 0 && firstPixel)  // as forEachGridTriangleCorners: NW first unless it is nodata
+        *firstPixel = !std::isnan(zn[i]) ? g.index(i, j) : g.index(i + 1, j);
+      n += add;
+      west = east;
+    }
+  }
   return n;
 }
 
