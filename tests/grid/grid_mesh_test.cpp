@@ -106,13 +106,16 @@ TEST(GridMesh, TriangleCountsAgreeWithTheMesh) {
     EXPECT_EQ(gridTriangleCount(g, &first), int64_t(m.triangles.size()));
     if (!m.triangles.empty()) EXPECT_EQ(double(g.z[first]), m.positions[m.triangles[0].v[0]].z);
     else EXPECT_EQ(first, std::size_t(-1));
-    const Rect core{1.0, 1.0, w - 1.0, h - 1.5};
-    int64_t inCore = 0;
-    for (const Tri& t : m.triangles) {
-      const Vec3 &a = m.positions[t.v[0]], &b = m.positions[t.v[1]], &c = m.positions[t.v[2]];
-      inCore += inCoreHalfOpen(core, (a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0);
+    // Cores on pixel edges, through cells, on pixel centres, beyond the grid.
+    for (const Rect& core : {Rect{1.0, 1.0, w - 1.0, h - 1.5}, Rect{1.2, 0.7, w - 1.9, h - 0.8},
+                             Rect{0.5, 0.5, w - 1.5, h - 0.5}, Rect{-5.0, -5.0, w + 5.0, h + 5.0}}) {
+      int64_t inCore = 0;
+      for (const Tri& t : m.triangles) {
+        const Vec3 &a = m.positions[t.v[0]], &b = m.positions[t.v[1]], &c = m.positions[t.v[2]];
+        inCore += inCoreHalfOpen(core, (a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0);
+      }
+      EXPECT_EQ(gridTrianglesInCore(g, core), inCore) << core.xmin << " " << core.ymin;
     }
-    EXPECT_EQ(gridTrianglesInCore(g, core), inCore);
   }
 }
 

@@ -96,12 +96,48 @@ inline bool inCoreHalfOpen(const Rect& core, double x, double y) {
 // The triangles of buildGridMesh(g) whose centroid is in `core`
 // (inCoreHalfOpen): a tile's share of the raster's grid triangles (the
 // report's triangles_in).
+// A triangle's centroid lies a third of the cell's width and height inside
+// its cell (its corners span both columns and both rows), so a cell within
+// the core's closed rectangle has all its triangles in, one outside it
+// none, whatever the diagonal; only the cells on the core's lines are
+// tested triangle by triangle, with forEachGridTriangleCorners' triangles
+// and corner order (the same sums).
 inline int64_t gridTrianglesInCore(const HeightGrid& g, const Rect& core) {
+  if (g.width < 2 || g.height < 2) return 0;
+  const double* xs = g.xs.data();
+  const double* ys = g.ys.data();
   int64_t n = 0;
-  forEachGridTriangleCorners(g, [&](const std::array<GridCorner, 3>& c) {
-    n += inCoreHalfOpen(core, (g.xs[c[0].col] + g.xs[c[1].col] + g.xs[c[2].col]) / 3.0,
-                        (g.ys[c[0].row] + g.ys[c[1].row] + g.ys[c[2].row]) / 3.0);
-  });
+  for (int j = 0; j + 1 < g.height; ++j) {
+    const float* zn = &g.z[g.index(0, j)];
+    const float* zs = &g.z[g.index(0, j + 1)];
+    const double yn = ys[j], ysouth = ys[j + 1];
+    if (yn <= core.ymin || ysouth >= core.ymax) continue;  // the whole row of cells is outside
+    const bool rowInside = ysouth >= core.ymin && yn <= core.ymax;
+    for (int i = 0; i + 1 < g.width; ++i) {
+      const bool va = !std::isnan(zn[i]), vb = !std::isnan(zn[i + 1]), vc = !std::isnan(zs[i]),
+                 vd = !std::isnan(zs[i + 1]);
+      const int valid = va + vb + vc + vd;
+      if (valid < 3) continue;
+      const double xw = xs[i], xe = xs[i + 1];
+      if (xe <= core.xmin || xw >= core.xmax) continue;
+      if (rowInside && xw >= core.xmin && xe <= core.xmax) {
+        n += valid == 4 ? 2 : 1;
+        continue;
+      }
+      // Corners 0 = a (NW), 1 = b (NE), 2 = c (SW), 3 = d (SE).
+      const double cx[4] = {xw, xe, xw, xe}, cy[4] = {yn, yn, ysouth, ysouth};
+      auto in = [&](int p, int q, int r) {
+        return int64_t(inCoreHalfOpen(core, (cx[p] + cx[q] + cx[r]) / 3.0, (cy[p] + cy[q] + cy[r]) / 3.0));
+      };
+      if (valid == 3) {
+        n += !va ? in(1, 2, 3) : !vb ? in(0, 2, 3) : !vc ? in(0, 3, 1) : in(0, 2, 1);
+      } else if (std::fabs(double(zn[i]) - double(zs[i + 1])) <= std::fabs(double(zn[i + 1]) - double(zs[i]))) {
+        n += in(0, 2, 3) + in(0, 3, 1);
+      } else {
+        n += in(0, 2, 1) + in(1, 2, 3);
+      }
+    }
+  }
   return n;
 }
 
