@@ -1671,19 +1671,28 @@ VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid,
   // shared edge they agree, and a sliver reached only through the slack is
   // not extrapolated past its edge.
   std::vector<double> best(grid.z.size(), std::numeric_limits<double>::infinity());
+  // The region's columns (x in [xmin, xmax)) and rows (y in (ymin, ymax]).
+  int cols[2] = {0, grid.width - 1}, rows[2] = {0, grid.height - 1};
+  while (cols[0] < grid.width && !(grid.xs[cols[0]] >= region.xmin)) ++cols[0];
+  while (cols[1] >= 0 && !(grid.xs[cols[1]] < region.xmax)) --cols[1];
+  while (rows[0] < grid.height && !(grid.ys[rows[0]] <= region.ymax)) ++rows[0];
+  while (rows[1] >= 0 && !(grid.ys[rows[1]] > region.ymin)) --rows[1];
   for (const Tri& t : mesh.triangles) {
     const Vec3& a = mesh.positions[t.v[0]];
     const Vec3& b = mesh.positions[t.v[1]];
     const Vec3& c = mesh.positions[t.v[2]];
     if (!(orient2d(a, b, c) > 0)) continue;  // a flipped or flat triangle covers nothing
     const TrianglePlane plane = planeOf(a, b, c);
-    forEachPixelInTriangle(grid, frame, a, b, c, [&](int col, int row) {
-      const std::size_t k = grid.index(col, row);
-      const double x = grid.xs[col], y = grid.ys[row];
-      if (std::isnan(grid.z[k])) return true;
-      if (!(x >= region.xmin && x < region.xmax && y > region.ymin && y <= region.ymax)) return true;
-      const double d = std::fabs(plane.at(x, y) - grid.z[k]);
-      best[k] = std::min(best[k], d);
+    forEachPixelRowInTriangle(grid, frame, a, b, c, [&](int row, int colLo, int colHi) {
+      if (row < rows[0] || row > rows[1]) return true;
+      const double y = grid.ys[row];
+      const float* zr = grid.z.data() + grid.index(0, row);
+      double* br = best.data() + grid.index(0, row);
+      for (int col = std::max(colLo, cols[0]); col <= std::min(colHi, cols[1]); ++col) {
+        if (std::isnan(zr[col])) continue;
+        const double d = std::fabs(plane.at(grid.xs[col], y) - zr[col]);
+        br[col] = std::min(br[col], d);
+      }
       return true;
     });
   }
