@@ -130,9 +130,11 @@ Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, Vertica
   }
   const Rect core = ctx.coreGround(k);
   // Stitching and pinned seam ends tilt triangles at the seams: restore the
-  // bound (inserting interior points only, so the seams stay shared).
+  // bound (inserting interior points only, so the seams stay shared). Only
+  // the triangles at the core's lines changed since the simplifier (the cut
+  // and the stitching touch nothing else).
   if (ctx.config.simplify && ctx.config.simplifyOptions.ratio <= 0) {
-    refineToMaxError(*mesh, grid, core, ctx.config.simplifyOptions.maxError);
+    refineToMaxError(*mesh, grid, core, ctx.config.simplifyOptions.maxError, true);
   }
   if (error) *error = measureVerticalError(*mesh, grid, core);
   if (gridOut) *gridOut = std::move(grid);

@@ -19,16 +19,23 @@ uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
 
 class Refiner {
  public:
-  Refiner(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError)
+  Refiner(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError, bool onlyAtRegionLines)
       : mesh_(mesh), grid_(grid), frame_(GridFrame::of(grid)), region_(region), maxError_(maxError),
         // The rasteriser visits centres up to 1e-6 pixel outside a triangle:
         // points that close to an edge or vertex count as on it.
         snap_(std::max(kSnapMetres, 2e-6 * std::max(frame_.dx, frame_.dy))),
         tried_(grid.z.size(), 0) {
     for (const Vec3& p : mesh_.positions) occupied_.insert(xyKey(p));
+    const double nearX = 1e-3 * frame_.dx, nearY = 1e-3 * frame_.dy;
+    auto onLine = [&](uint32_t v) {
+      const Vec3& p = mesh_.positions[v];
+      return std::fabs(p.x - region_.xmin) <= nearX || std::fabs(p.x - region_.xmax) <= nearX ||
+             std::fabs(p.y - region_.ymin) <= nearY || std::fabs(p.y - region_.ymax) <= nearY;
+    };
     for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) {
       indexTriangle(t);
-      queue_.push_back(t);
+      const Tri& tri = mesh_.triangles[t];
+      if (!onlyAtRegionLines || onLine(tri.v[0]) || onLine(tri.v[1]) || onLine(tri.v[2])) queue_.push_back(t);
     }
   }
 
@@ -237,9 +244,10 @@ class Refiner {
 
 }  // namespace
 
-RefineStats refineToMaxError(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError) {
+RefineStats refineToMaxError(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError,
+                             bool onlyAtRegionLines) {
   if (mesh.triangles.empty() || grid.width < 1 || grid.height < 1) return {};
-  return Refiner(mesh, grid, region, maxError).run();
+  return Refiner(mesh, grid, region, maxError, onlyAtRegionLines).run();
 }
 
 }  // namespace landmesh

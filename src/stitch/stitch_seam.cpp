@@ -68,18 +68,23 @@ std::unordered_set<uint64_t> lineEdges(const TileMesh& mesh, const SeamLine& lin
   return edges;
 }
 
-// Per vertex: true when it is an end of an edge used by exactly one triangle.
-std::vector<char> boundaryVertices(const TileMesh& mesh) {
+// For every vertex v with needed[v]: true when it is an end of an edge used
+// by exactly one triangle (others: false). Counts only the edges at needed
+// vertices (a seam's neighbourhood, not the whole mesh).
+std::vector<char> boundaryVertices(const TileMesh& mesh, const std::vector<char>& needed) {
   std::unordered_map<uint64_t, int> count;
-  count.reserve(mesh.triangles.size() * 3);
-  for (const Tri& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) ++count[edgeKey(t.v[k], t.v[(k + 1) % 3])];
-  std::vector<char> boundary(mesh.positions.size(), 0);
   for (const Tri& t : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      if (count[edgeKey(a, b)] == 1) boundary[a] = boundary[b] = 1;
+      if (needed[a] || needed[b]) ++count[edgeKey(a, b)];
     }
+  std::vector<char> boundary(mesh.positions.size(), 0);
+  for (const auto& [key, n] : count) {
+    if (n != 1) continue;
+    const auto a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+    if (needed[a]) boundary[a] = 1;
+    if (needed[b]) boundary[b] = 1;
+  }
   return boundary;
 }
 
@@ -103,7 +108,6 @@ void computeSlides(const TileMesh& mesh, const SeamLine& line, const std::vector
                    std::vector<SeamPoint>& points) {
   std::vector<uint32_t> slot(mesh.positions.size(), kNone);
   for (uint32_t i = 0; i < verts.size(); ++i) slot[verts[i]] = i;
-  const std::vector<char> boundary = boundaryVertices(mesh);
   std::vector<char> frozen(points.size(), 0), nudgeOnly(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const bool runEnd = i == 0 || !points[i - 1].connectedToNext || !points[i].connectedToNext;
@@ -112,6 +116,15 @@ void computeSlides(const TileMesh& mesh, const SeamLine& line, const std::vector
     points[i].slideMin = i > 0 ? line.along(points[i - 1].position) : t;
     points[i].slideMax = i + 1 < points.size() ? line.along(points[i + 1].position) : t;
   }
+  // Whether the other corners of the sliding points' triangles are boundary
+  // vertices.
+  std::vector<char> needed(mesh.positions.size(), 0);
+  for (const Tri& tri : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t s = slot[tri.v[k]];
+      if (s != kNone && !frozen[s]) needed[tri.v[(k + 1) % 3]] = needed[tri.v[(k + 2) % 3]] = 1;
+    }
+  const std::vector<char> boundary = boundaryVertices(mesh, needed);
   for (const Tri& tri : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       const uint32_t s = slot[tri.v[k]];

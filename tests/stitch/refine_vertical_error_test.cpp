@@ -85,6 +85,31 @@ TEST(RefineToMaxError, RestoresTheBoundKeepingBorderVerticesAndOrientation) {
   }
 }
 
+// onlyAtRegionLines: a mesh of four triangles around a centre vertex, the
+// left pair with corners on the region's west line (x = 0.5), the right
+// pair without: only the left pair is refined.
+TEST(RefineToMaxError, OnlyAtRegionLinesRefinesTheTrianglesAtTheLines) {
+  HeightGrid g = bumpyGrid(40, 30, 2);
+  for (float& z : g.z) z = 0.0f;
+  g.z[g.index(5, 15)] = 3.0f;   // under the left pair
+  g.z[g.index(34, 15)] = 3.0f;  // under the right pair
+  TileMesh m;
+  // 0 SW (0.5, 0.5), 1 SE (39.5, 0.5), 2 NE (39.5, 29.5), 3 NW (0.5, 29.5), 4 (20.5, 14.5).
+  m.positions = {{0.5, 0.5, 0}, {39.5, 0.5, 0}, {39.5, 29.5, 0}, {0.5, 29.5, 0}, {20.5, 14.5, 0}};
+  m.triangles = {{{0, 4, 3}}, {{1, 2, 4}}, {{0, 1, 4}}, {{4, 2, 3}}};
+  const Rect region{0.5, 0.0, 60.0, 40.0};  // only its west line passes through vertices
+  TileMesh atLines = m, everywhere = m;
+  const RefineStats a = refineToMaxError(atLines, g, region, 0.5, true);
+  const RefineStats b = refineToMaxError(everywhere, g, region, 0.5);
+  EXPECT_GE(a.inserted, 1);
+  EXPECT_GT(b.inserted, a.inserted);
+  const VerticalError left = measureVerticalError(atLines, g, Rect{0.5, 0.0, 10.0, 40.0});
+  const VerticalError right = measureVerticalError(atLines, g, Rect{30.0, 0.0, 60.0, 40.0});
+  EXPECT_LE(left.max, 0.5);
+  EXPECT_GT(right.max, 0.5);  // the simplifier's business, not the seams'
+  EXPECT_LE(measureVerticalError(everywhere, g, region).max, 0.5);
+}
+
 TEST(RefineToMaxError, LeavesAGoodMeshAlone) {
   HeightGrid g = bumpyGrid(20, 20, 3);
   for (float& z : g.z) z = 1.0f;

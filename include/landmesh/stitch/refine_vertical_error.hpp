@@ -32,6 +32,12 @@ struct RefineStats {
 // of that triangle's surface. Triangles stay counter-clockwise and
 // non-degenerate seen from above (points within 1e-6 m of an edge are put on
 // it; points within 1e-6 m of a vertex are not inserted).
-RefineStats refineToMaxError(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError);
+// With onlyAtRegionLines, only the triangles with a corner within 1e-3
+// pixel of one of the region's four lines (x = xmin, xmax; y = ymin, ymax)
+// are checked, and those their refinement makes: the pipeline's tiles,
+// where the cut and the stitching changed only those, and the others are
+// the simplifier's, already within the bound.
+RefineStats refineToMaxError(TileMesh& mesh, const HeightGrid& grid, const Rect& region, double maxError,
+                             bool onlyAtRegionLines = false);
 
 }  // namespace landmesh
