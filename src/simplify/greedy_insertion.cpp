@@ -40,6 +40,9 @@ namespace {
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 constexpr double kErrorFloor = 1e-7;  // metres: pixel errors at most this are rounding
+// Triangles of more pixels than this are scanned on a sub-lattice first (see scan).
+constexpr int64_t kSampledArea = 1024;
+constexpr int kSampleStride = 4;
 
 int64_t floorDiv(int64_t a, int64_t b) {
   int64_t q = a / b;
@@ -89,7 +92,12 @@ class GreedyInserter {
   LPoint lp(uint32_t v) const { return {int32_t(vpix_[v] % uint32_t(w_)), -int32_t(vpix_[v] / uint32_t(w_))}; }
   bool startTriangulation(const TileMesh* gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const;
   uint32_t addVertex(uint32_t pixel);
+  struct Worst {
+    double err = 0;          // metres
+    uint32_t pixel = kNone;  // grid index, kNone when no pixel is off the plane
+  };
   void scan(uint32_t t);
+  Worst scanRows(const LPoint* p, int stride);
   void touch(uint32_t t);
   void link(uint32_t t, uint32_t oldNeighbour, uint32_t newNeighbour);
   void rotateTo(uint32_t t, int k);
@@ -151,20 +159,50 @@ void GreedyInserter::rotateTo(uint32_t t, int k) {
 
 // The worst valid pixel centre in the closed triangle: rows by exact lattice
 // edge functions, heights against the triangle's plane in the raster frame.
+// A triangle of more than kSampledArea pixels is first scanned on every
+// kSampleStride-th row and column of the window (the lattice's multiples):
+// when that finds a pixel off by more than the bound, it is the triangle's
+// candidate (a lower bound of its error, near its worst: the triangle is
+// split there all the same); else the triangle is scanned in full. So
+// every triangle still in the mesh when the insertions stop was scanned in
+// full (the bound holds exactly), and the first, large triangles, which
+// every insertion splits and rescans, cost a sixteenth (town 512^2: 3.1 M
+// instead of 13.1 M pixel visits for its 262 k pixels, 1.2 % more
+// triangles).
 void GreedyInserter::scan(uint32_t t) {
   const Tri3& tr = t_[t];
   const LPoint p[3] = {lp(tr.v[0]), lp(tr.v[1]), lp(tr.v[2])};
+  const int64_t area2 = orient(p[0], p[1], p[2]);
+  Worst worst;
+  if (area2 > 2 * kSampledArea) worst = scanRows(p, kSampleStride);
+  if (!(worst.err > o_.bound - 1e-9)) worst = scanRows(p, 1);
+  if (t >= err_.size()) {
+    err_.resize(t + 1, 0);
+    cand_.resize(t + 1, kNone);
+    stamp_.resize(t + 1, 0);
+  }
+  err_[t] = worst.err;
+  cand_[t] = worst.pixel;
+  ++stamp_[t];
+  heap_.push_back({worst.err, t, stamp_[t]});
+  std::push_heap(heap_.begin(), heap_.end());
+}
+
+// The worst valid pixel centre of the closed triangle p on the rows and
+// columns that are multiples of `stride` (1: every pixel centre).
+GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p, int stride) {
   Vec3 q[3];
   for (int k = 0; k < 3; ++k) {
     const int col = p[k].x, row = -p[k].y;
     q[k] = {g_.xs[col], g_.ys[row], double(g_.z[g_.index(col, row)])};
   }
   const TrianglePlane plane = planeOf(q[0], q[1], q[2]);
-  const int32_t ymin = std::min({p[0].y, p[1].y, p[2].y}), ymax = std::max({p[0].y, p[1].y, p[2].y});
+  const int32_t ymax = std::max({p[0].y, p[1].y, p[2].y});
+  const int32_t ymin = int32_t(ceilDiv(std::min({p[0].y, p[1].y, p[2].y}), stride) * stride);
   double best = 0;
   uint32_t bestPix = kNone;
   const double* xs = g_.xs.data();
-  for (int32_t y = ymin; y <= ymax; ++y) {
+  for (int32_t y = ymin; y <= ymax; y += stride) {
     int64_t lo = std::numeric_limits<int32_t>::min(), hi = std::numeric_limits<int32_t>::max();
     bool empty = false;
     for (int e = 0; e < 3; ++e) {
@@ -181,17 +219,18 @@ void GreedyInserter::scan(uint32_t t) {
     }
     if (empty || lo > hi) continue;
     const int row = -y;
-    const int c0 = int(std::max<int64_t>(lo, 0)), c1 = int(std::min<int64_t>(hi, w_ - 1));
+    const int c0 = int(ceilDiv(std::max<int64_t>(lo, 0), stride) * stride), c1 = int(std::min<int64_t>(hi, w_ - 1));
+    if (c0 > c1) continue;
     const float* zr = g_.z.data() + std::size_t(row) * w_;
     const double base = plane.z + plane.gy * (g_.ys[row] - plane.y) - plane.gx * plane.x;
     double rowBest = 0;
-    for (int c = c0; c <= c1; ++c) {
+    for (int c = c0; c <= c1; c += stride) {
       const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
       rowBest = d > rowBest ? d : rowBest;
     }
-    stats_.pixelVisits += c1 - c0 + 1;
+    stats_.pixelVisits += (c1 - c0) / stride + 1;
     if (rowBest > best) {
-      for (int c = c0; c <= c1; ++c)
+      for (int c = c0; c <= c1; c += stride)
         if (std::fabs(base + plane.gx * xs[c] - double(zr[c])) == rowBest) {
           best = rowBest;
           bestPix = uint32_t(std::size_t(row) * w_ + c);
@@ -199,16 +238,7 @@ void GreedyInserter::scan(uint32_t t) {
         }
     }
   }
-  if (t >= err_.size()) {
-    err_.resize(t + 1, 0);
-    cand_.resize(t + 1, kNone);
-    stamp_.resize(t + 1, 0);
-  }
-  err_[t] = best;
-  cand_[t] = bestPix;
-  ++stamp_[t];
-  heap_.push_back({best, t, stamp_[t]});
-  std::push_heap(heap_.begin(), heap_.end());
+  return {best, bestPix};
 }
 
 // Lawson flip of edge 0 of t (apex v[2] = the new point) while the vertex

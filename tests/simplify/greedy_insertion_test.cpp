@@ -101,6 +101,29 @@ TEST(GreedyInsertion, PlaneIsTwoTrianglesAndASpikeIsKept) {
   expectTileInvariants(buildGridMesh(g), out, g);
 }
 
+// Large triangles are scanned on every fourth row and column first: a spike
+// on pixels off that sub-lattice, alone on flat or gently waving ground (the
+// sub-lattice then finds errors just under the bound), is still found by
+// the full scan and becomes a vertex; the bound holds everywhere.
+TEST(GreedyInsertion, SpikesOffTheSampledLatticeAreFound) {
+  const int spikes[][2] = {{101, 203}, {7, 298}, {298, 1}, {150, 150}, {33, 61}};
+  for (double wave : {0.0, 0.45}) {
+    HeightGrid g = makeGrid(300, 300, 0.2, [&](int i, int j) {
+      return float(wave * std::sin(0.05 * i) * std::cos(0.04 * j));
+    });
+    for (const auto& s : spikes) g.z[g.index(s[0], s[1])] += 4.0f;
+    SCOPED_TRACE("wave " + std::to_string(wave));
+    TileMesh out;
+    ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, GreedyInsertionOptions{0.5}));
+    for (const auto& s : spikes) {
+      bool vertex = false;
+      for (const Vec3& p : out.positions) vertex |= p.x == g.xs[s[0]] && p.y == g.ys[s[1]];
+      EXPECT_TRUE(vertex) << s[0] << ", " << s[1];
+    }
+    expectGreedyResult(g, 0.5);
+  }
+}
+
 // Not a power of two plus one: without nodata the start is still the two
 // triangles over the corners (no strips of small blocks along the borders),
 // so a plane stays two triangles; nodata brings the RTIN start back.
