@@ -19,6 +19,7 @@ namespace landmesh {
 // the positions tested are always the exact xs[i], ys[j].
 struct GridFrame {
   double x0 = 0, dx = 1, y0 = 0, dy = 1;
+  double invDx = 1, invDy = 1;  // 1 / dx, 1 / dy: the index guesses multiply
   int width = 0, height = 0;
 
   static GridFrame of(const HeightGrid& g) {
@@ -31,6 +32,8 @@ struct GridFrame {
     if (g.height > 1) f.dy = (g.ys.front() - g.ys.back()) / (g.height - 1);
     if (!(f.dx > 0)) f.dx = 1;
     if (!(f.dy > 0)) f.dy = 1;
+    f.invDx = 1 / f.dx;
+    f.invDy = 1 / f.dy;
     return f;
   }
 };
@@ -77,10 +80,10 @@ inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
 // else true.
 // Index searches on a window's centres, started from the regular spacing's
 // guess and corrected by walking (exact for any increasing xs / decreasing
-// ys; one step at most where the last block is clipped).
+// ys, whatever the guess; one step at most where the last block is clipped).
 inline int firstColumnAtLeast(const HeightGrid& g, const GridFrame& f, double x) {  // first col with xs[col] >= x
   const int w = g.width;
-  const double guess = std::ceil((x - f.x0) / f.dx);
+  const double guess = std::ceil((x - f.x0) * f.invDx);
   int c = guess <= 0 ? 0 : guess >= w ? w : int(guess);
   while (c > 0 && g.xs[c - 1] >= x) --c;
   while (c < w && g.xs[c] < x) ++c;
@@ -88,7 +91,7 @@ inline int firstColumnAtLeast(const HeightGrid& g, const GridFrame& f, double x)
 }
 inline int lastColumnAtMost(const HeightGrid& g, const GridFrame& f, double x) {  // last col with xs[col] <= x
   const int w = g.width;
-  const double guess = std::floor((x - f.x0) / f.dx);
+  const double guess = std::floor((x - f.x0) * f.invDx);
   int c = guess < -1 ? -1 : guess >= w - 1 ? w - 1 : int(guess);
   while (c < w - 1 && g.xs[c + 1] <= x) ++c;
   while (c >= 0 && g.xs[c] > x) --c;
@@ -96,7 +99,7 @@ inline int lastColumnAtMost(const HeightGrid& g, const GridFrame& f, double x) {
 }
 inline int firstRowAtMost(const HeightGrid& g, const GridFrame& f, double y) {  // first row with ys[row] <= y
   const int h = g.height;
-  const double guess = std::ceil((f.y0 - y) / f.dy);
+  const double guess = std::ceil((f.y0 - y) * f.invDy);
   int r = guess <= 0 ? 0 : guess >= h ? h : int(guess);
   while (r > 0 && g.ys[r - 1] <= y) --r;
   while (r < h && g.ys[r] > y) ++r;
@@ -104,7 +107,7 @@ inline int firstRowAtMost(const HeightGrid& g, const GridFrame& f, double y) {  
 }
 inline int lastRowAtLeast(const HeightGrid& g, const GridFrame& f, double y) {  // last row with ys[row] >= y
   const int h = g.height;
-  const double guess = std::floor((f.y0 - y) / f.dy);
+  const double guess = std::floor((f.y0 - y) * f.invDy);
   int r = guess < -1 ? -1 : guess >= h - 1 ? h - 1 : int(guess);
   while (r < h - 1 && g.ys[r + 1] >= y) ++r;
   while (r >= 0 && g.ys[r] < y) --r;
