@@ -1434,7 +1434,8 @@ bool Simplifier::greedyOnly(TileMesh* out) {
     // cut splits, a tile ends near the target (town 2048^2 at 0.01: 0.0102
     // kept unscaled).
     double share = 1.0;
-    if (countRegion_ && stats_.trianglesIn > 0) share = std::min(1.0, double(trianglesInRegion_) / double(stats_.trianglesIn));
+    if (countRegion_ && stats_.trianglesIn > 0)
+      share = std::min(1.0, double(trianglesInRegion_) / double(stats_.trianglesIn));
     gio.maxTriangles = std::max<int64_t>(std::llround(share * double(targetTriangles_)), 1);
   } else {
     gio.bound = opt_.maxError;

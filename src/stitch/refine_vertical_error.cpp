@@ -25,6 +25,9 @@ class Refiner {
         // points that close to an edge or vertex count as on it.
         snap_(std::max(kSnapMetres, 2e-6 * std::max(frame_.dx, frame_.dy))),
         tried_(grid.z.size(), 0) {
+    // Sized once (no rehashing while they fill).
+    occupied_.reserve(mesh_.positions.size() + 64);
+    owner_.reserve(3 * mesh_.triangles.size() + 64);
     for (const Vec3& p : mesh_.positions) occupied_.insert(xyKey(p));
     const double nearX = 1e-3 * frame_.dx, nearY = 1e-3 * frame_.dy;
     auto onLine = [&](uint32_t v) {
