@@ -38,15 +38,16 @@ PreviewPatch paintPreviewPatch(const PreviewGrid& grid, const Rect& core, const 
     const Vec3 &a = mesh.positions[t.v[0]], &b = mesh.positions[t.v[1]], &c = mesh.positions[t.v[2]];
     const double area = orient2d(a, b, c);
     if (!(area > 0)) continue;
+    const int i0 = std::max(patch.x0, firstAtOrAbove(std::min({a.x, b.x, c.x})));
+    const int i1 = std::min(patch.x0 + patch.w - 1, firstAtOrAbove(std::max({a.x, b.x, c.x})));
+    const int j0 = std::max(patch.y0, firstAtOrAbove(grid.heightMetres - std::max({a.y, b.y, c.y})));
+    const int j1 = std::min(patch.y0 + patch.h - 1, firstAtOrAbove(grid.heightMetres - std::min({a.y, b.y, c.y})));
+    if (i0 > i1 || j0 > j1) continue;  // most triangles are smaller than a preview pixel
     const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z, vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
     double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
     const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
     nx /= len, ny /= len, nz /= len;
     const double shade = std::clamp(0.35 + 0.85 * (nx * sx + ny * sy + nz * sz), 0.2, 1.25);
-    const int i0 = std::max(patch.x0, firstAtOrAbove(std::min({a.x, b.x, c.x})));
-    const int i1 = std::min(patch.x0 + patch.w - 1, firstAtOrAbove(std::max({a.x, b.x, c.x})));
-    const int j0 = std::max(patch.y0, firstAtOrAbove(grid.heightMetres - std::max({a.y, b.y, c.y})));
-    const int j1 = std::min(patch.y0 + patch.h - 1, firstAtOrAbove(grid.heightMetres - std::min({a.y, b.y, c.y})));
     for (int j = j0; j <= j1; ++j) {
       const Vec3 pRow{0, grid.heightMetres - (j + 0.5) * grid.pixel, 0};
       for (int i = i0; i <= i1; ++i) {
