@@ -16,7 +16,8 @@
 //   then the pixel stream (for the byte-driven height patterns).
 // flags: bits 0-1 mode (0 grid only, 1 and 3 maxError, 2 ratio), bit 2
 // colours, bit 3 no pre-decimation, bit 4 plain heap, bit 5 the raster has a
-// nodata value (-9999), bit 6 pre-decimation even on tiny windows.
+// nodata value (-9999), bit 6 pre-decimation even on tiny windows, bit 7
+// greedy insertion alone (SimplifyMethod::kGreedy; bit 4 wins).
 #pragma once
 
 #include <algorithm>
@@ -117,7 +118,9 @@ inline FuzzCase decodeFuzzCase(const uint8_t* data, size_t size) {
   c.mode = (flags & 3) == 0 ? Mode::kGridOnly : (flags & 3) == 2 ? Mode::kRatio : Mode::kMaxError;
   c.colors = flags & 4;
   c.simplify.predecimate = !(flags & 8);
-  c.simplify.method = (flags & 16) ? SimplifyMethod::kPlainHeap : SimplifyMethod::kImproved;
+  c.simplify.method = (flags & 16)    ? SimplifyMethod::kPlainHeap
+                      : (flags & 128) ? SimplifyMethod::kGreedy
+                                      : SimplifyMethod::kImproved;
   c.hasNodata = flags & 32;
   if (flags & 64) c.simplify.predecimateMinPixels = 0;
   static constexpr double kMaxErrors[] = {0.5, 0.0, 1e-7, 1e-3, 0.05, 0.3, 2.0, 10.0, 1e3, 1e30, 1e-12, 0.5};
@@ -210,7 +213,8 @@ inline std::string describe(const FuzzCase& c) {
     << " colors=" << c.colors << " colorWeight=" << c.simplify.colorWeight
     << " planarTolerance=" << c.simplify.planarTolerance << " predecimate=" << c.simplify.predecimate
     << " predecimateMinPixels=" << c.simplify.predecimateMinPixels
-    << " plainHeap=" << (c.simplify.method == SimplifyMethod::kPlainHeap) << " pattern=" << c.pattern
+    << " plainHeap=" << (c.simplify.method == SimplifyMethod::kPlainHeap)
+    << " greedy=" << (c.simplify.method == SimplifyMethod::kGreedy) << " pattern=" << c.pattern
     << " nodata=" << (c.hasNodata ? std::to_string(c.nodata) : std::string("none"));
   return o.str();
 }
@@ -496,7 +500,10 @@ class Runner {
         return f;
     }
     if (c_.mode == Mode::kMaxError) {
-      const RefineStats st = refineToMaxError(m, t.grid, t.core, c_.simplify.maxError);
+      // As the pipeline: only the triangles at the core's lines (the bound
+      // checked below holds for the whole core only if the cut and the
+      // stitching changed nothing else).
+      const RefineStats st = refineToMaxError(m, t.grid, t.core, c_.simplify.maxError, true);
       if (std::string f = checkMesh(m, t.grid, "refineToMaxError " + tn); !f.empty()) return f;
       if (st.unfixable == 0)
         if (std::string f = checkError(m, t.grid, t.core, "refineToMaxError " + tn); !f.empty()) return f;

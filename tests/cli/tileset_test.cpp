@@ -119,12 +119,11 @@ TEST(Tileset, GlbCompressionOptionReachesEveryTile) {
 // parents of one level are watertight between them (every edge of a
 // parent's border inside the raster is an edge of the neighbour's border),
 // as the leaves are.
-TEST(Tileset, ParentLevelsAreWatertightHeightFieldsInsideTheirBoxes) {
-  LANDMESH_REQUIRE_SHARED(dsm, "ign-bresse-village/dsm_050cm_holes.tif");
-  LANDMESH_REQUIRE_SHARED(ortho, "ign-bresse-village/ortho_rgb_050cm_filled.tif");
-  auto out = test::tempDir("tileset_levels");
-  auto r = test::runLandmesh("run --quiet --tile-size 32 --overlap 2 --formats 3dtiles --dsm " + dsm + " --ortho " +
-                             ortho + " --out " + out.string());
+void expectWatertightParentLevels(const std::string& dsm, const std::string& ortho, const std::string& method) {
+  SCOPED_TRACE(method);
+  auto out = test::tempDir("tileset_levels_" + method);
+  auto r = test::runLandmesh("run --quiet --tile-size 32 --overlap 2 --formats 3dtiles --simplify-method " + method +
+                             " --dsm " + dsm + " --ortho " + ortho + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const json t = json::parse(test::readText(out / "tileset.json"));
   // Boxes by content uri.
@@ -186,6 +185,15 @@ TEST(Tileset, ParentLevelsAreWatertightHeightFieldsInsideTheirBoxes) {
     EXPECT_EQ(crack, 0) << "level " << level;
     if (level < 3) EXPECT_GT(shared, 0) << "level " << level;
   }
+}
+
+// Both simplification methods (with greedy leaves the parents still use
+// qem, their borders locked).
+TEST(Tileset, ParentLevelsAreWatertightHeightFieldsInsideTheirBoxes) {
+  LANDMESH_REQUIRE_SHARED(dsm, "ign-bresse-village/dsm_050cm_holes.tif");
+  LANDMESH_REQUIRE_SHARED(ortho, "ign-bresse-village/ortho_rgb_050cm_filled.tif");
+  expectWatertightParentLevels(dsm, ortho, "qem");
+  expectWatertightParentLevels(dsm, ortho, "greedy");
 }
 
 TEST(Tileset, EmptyTilesAreLeftOutOfTheTree) {
