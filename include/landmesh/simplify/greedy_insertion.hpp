@@ -3,8 +3,9 @@
 // full grid mesh, start from the coarsest conforming triangulation of the
 // window (two triangles over its corners; with nodata, two triangles per
 // power-of-two block and the grid mesh's own cells next to nodata) and
-// insert, one at a time, the pixel centre farthest from the surface
-// (Garland & Heckbert 1995, "Fast polygonal approximation of terrains and
+// insert, one at a time, the pixel centre farthest from the surface (in a
+// triangle of over 1024 pixels, the farthest on every fourth row and
+// column when that one is over the bound) (Garland & Heckbert 1995, "Fast polygonal approximation of terrains and
 // height fields"; as in hmm and delatin), keeping the triangulation
 // Delaunay in the pixel lattice. Flat ground and flat roofs
 // never get a vertex they do not need, so the cost is a few scans of each
@@ -40,7 +41,10 @@ struct GreedyInsertionStats {
   int64_t insertions = 0;
   int64_t flips = 0;           // Delaunay edge flips
   int64_t pixelVisits = 0;     // pixel centres interpolated by the scans
-  double maxError = 0;         // metres: the largest remaining pixel error (measured by the scans)
+  // Metres: the largest remaining pixel error measured by the scans (where
+  // maxTriangles stopped the insertions, a lower bound: the largest
+  // triangles' scans are sampled, see greedy_insertion.cpp).
+  double maxError = 0;
 };
 
 // Writes to `out` a triangulation of the footprint of `gridMesh` (which must
