@@ -18,7 +18,9 @@
 //                       [--data DIR] [--wireframe OUT.ppm] [--wireframe-scale S]
 //                       [--repeat K] [--only SUBSTR] [--methods LIST]
 // --only keeps the inputs whose name contains SUBSTR; --methods is a comma
-// list of ratio,plain,meshopt,maxerror (default: all). Seconds are the best
+// list of ratio,plain,meshopt,maxerror,greedy,greedyratio (default: the first
+// four; greedy and greedyratio are --simplify-method greedy at the bound and
+// at the budget). Seconds are the best
 // wall time of K runs; "cpu s" is the best thread CPU time (the machine is
 // shared: CPU time is the steadier measure, Mpx/s/core is computed from it).
 // --wireframe writes the town tile's landmesh result (max-error mode) as a
