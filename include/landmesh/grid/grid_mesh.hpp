@@ -29,6 +29,39 @@ struct GridCorner {
   uint32_t pixel, vertex;
 };
 
+// How one grid cell is triangulated, from its corners' validity and
+// heights: a = NW, b = NE, c = SW, d = SE (row j is north of row j + 1).
+// Four valid corners: two triangles along the diagonal of the smaller height
+// difference (a-d on a tie; both diagonals have the same horizontal
+// extent); three: the one triangle over them; fewer: none.
+enum class CellSplit : uint8_t {
+  kNone,
+  kBCD, kACD, kADB, kACB,  // three valid corners (a, b, c or d missing): that triangle
+  kAD,                     // (a, c, d), (a, d, b)
+  kBC,                     // (a, c, b), (b, c, d)
+};
+inline CellSplit cellSplit(bool va, bool vb, bool vc, bool vd, float za, float zb, float zc, float zd) {
+  const int valid = va + vb + vc + vd;
+  if (valid < 3) return CellSplit::kNone;
+  if (valid == 3) return !va ? CellSplit::kBCD : !vb ? CellSplit::kACD : !vc ? CellSplit::kADB : CellSplit::kACB;
+  return std::fabs(double(za) - double(zd)) <= std::fabs(double(zb) - double(zc)) ? CellSplit::kAD : CellSplit::kBC;
+}
+
+// The corners (0 = a, 1 = b, 2 = c, 3 = d) of the split's triangles,
+// counter-clockwise seen from above; returns their count.
+using CellTriangle = std::array<uint8_t, 3>;
+inline int cellTriangles(CellSplit split, CellTriangle out[2]) {
+  switch (split) {
+    case CellSplit::kBCD: out[0] = {1, 2, 3}; return 1;
+    case CellSplit::kACD: out[0] = {0, 2, 3}; return 1;
+    case CellSplit::kADB: out[0] = {0, 3, 1}; return 1;
+    case CellSplit::kACB: out[0] = {0, 2, 1}; return 1;
+    case CellSplit::kAD: out[0] = {0, 2, 3}, out[1] = {0, 3, 1}; return 2;
+    case CellSplit::kBC: out[0] = {0, 2, 1}, out[1] = {1, 2, 3}; return 2;
+    default: return 0;
+  }
+}
+
 // The triangles of buildGridMesh(grid), in its order, without building the
 // mesh: f(corners) for each, corners[k] the column, row, grid index and
 // vertex of the triangle's k-th vertex (counter-clockwise seen from above). Rows arrive in
@@ -49,27 +82,24 @@ void forEachGridTriangleCorners(const HeightGrid& g, F&& f) {
     const float* zn = &g.z[g.index(0, j)];
     const float* zs = &g.z[g.index(0, j + 1)];
     for (int i = 0; i + 1 < g.width; ++i) {
-      // a = NW, b = NE, c = SW, d = SE (row j is north of row j + 1).
       const uint32_t pa = uint32_t(g.index(i, j)), pc = uint32_t(g.index(i, j + 1));
       const GridCorner a{i, j, pa, north[i]}, b{i + 1, j, pa + 1, north[i + 1]};
       const GridCorner c{i, j + 1, pc, south[i]}, d{i + 1, j + 1, pc + 1, south[i + 1]};
-      const int valid = (a.vertex != kNone) + (b.vertex != kNone) + (c.vertex != kNone) + (d.vertex != kNone);
-      if (valid < 3) continue;
-      if (valid == 3) {
-        if (a.vertex == kNone) f(std::array<GridCorner, 3>{b, c, d});
-        else if (b.vertex == kNone) f(std::array<GridCorner, 3>{a, c, d});
-        else if (c.vertex == kNone) f(std::array<GridCorner, 3>{a, d, b});
-        else f(std::array<GridCorner, 3>{a, c, b});
-        continue;
-      }
-      const double zad = std::fabs(double(zn[i]) - double(zs[i + 1]));
-      const double zbc = std::fabs(double(zn[i + 1]) - double(zs[i]));
-      if (zad <= zbc) {  // horizontal extents of both diagonals are equal
-        f(std::array<GridCorner, 3>{a, c, d});
-        f(std::array<GridCorner, 3>{a, d, b});
-      } else {
-        f(std::array<GridCorner, 3>{a, c, b});
-        f(std::array<GridCorner, 3>{b, c, d});
+      switch (cellSplit(a.vertex != kNone, b.vertex != kNone, c.vertex != kNone, d.vertex != kNone, zn[i],
+                        zn[i + 1], zs[i], zs[i + 1])) {
+        case CellSplit::kBCD: f(std::array<GridCorner, 3>{b, c, d}); break;
+        case CellSplit::kACD: f(std::array<GridCorner, 3>{a, c, d}); break;
+        case CellSplit::kADB: f(std::array<GridCorner, 3>{a, d, b}); break;
+        case CellSplit::kACB: f(std::array<GridCorner, 3>{a, c, b}); break;
+        case CellSplit::kAD:
+          f(std::array<GridCorner, 3>{a, c, d});
+          f(std::array<GridCorner, 3>{a, d, b});
+          break;
+        case CellSplit::kBC:
+          f(std::array<GridCorner, 3>{a, c, b});
+          f(std::array<GridCorner, 3>{b, c, d});
+          break;
+        default: break;
       }
     }
     north.swap(south);
@@ -114,27 +144,20 @@ inline int64_t gridTrianglesInCore(const HeightGrid& g, const Rect& core) {
     if (yn <= core.ymin || ysouth >= core.ymax) continue;  // the whole row of cells is outside
     const bool rowInside = ysouth >= core.ymin && yn <= core.ymax;
     for (int i = 0; i + 1 < g.width; ++i) {
-      const bool va = !std::isnan(zn[i]), vb = !std::isnan(zn[i + 1]), vc = !std::isnan(zs[i]),
-                 vd = !std::isnan(zs[i + 1]);
-      const int valid = va + vb + vc + vd;
-      if (valid < 3) continue;
       const double xw = xs[i], xe = xs[i + 1];
       if (xe <= core.xmin || xw >= core.xmax) continue;
+      CellTriangle tri[2];
+      const int count = cellTriangles(cellSplit(!std::isnan(zn[i]), !std::isnan(zn[i + 1]), !std::isnan(zs[i]),
+                                                !std::isnan(zs[i + 1]), zn[i], zn[i + 1], zs[i], zs[i + 1]),
+                                      tri);
       if (rowInside && xw >= core.xmin && xe <= core.xmax) {
-        n += valid == 4 ? 2 : 1;
+        n += count;
         continue;
       }
-      // Corners 0 = a (NW), 1 = b (NE), 2 = c (SW), 3 = d (SE).
       const double cx[4] = {xw, xe, xw, xe}, cy[4] = {yn, yn, ysouth, ysouth};
-      auto in = [&](int p, int q, int r) {
-        return int64_t(inCoreHalfOpen(core, (cx[p] + cx[q] + cx[r]) / 3.0, (cy[p] + cy[q] + cy[r]) / 3.0));
-      };
-      if (valid == 3) {
-        n += !va ? in(1, 2, 3) : !vb ? in(0, 2, 3) : !vc ? in(0, 3, 1) : in(0, 2, 1);
-      } else if (std::fabs(double(zn[i]) - double(zs[i + 1])) <= std::fabs(double(zn[i + 1]) - double(zs[i]))) {
-        n += in(0, 2, 3) + in(0, 3, 1);
-      } else {
-        n += in(0, 2, 1) + in(1, 2, 3);
+      for (int k = 0; k < count; ++k) {
+        const CellTriangle& t = tri[k];
+        n += inCoreHalfOpen(core, (cx[t[0]] + cx[t[1]] + cx[t[2]]) / 3.0, (cy[t[0]] + cy[t[1]] + cy[t[2]]) / 3.0);
       }
     }
   }
