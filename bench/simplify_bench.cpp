@@ -345,12 +345,12 @@ int main(int argc, char** argv) {
       simplifyGrid(in.grid, o, &st);
       std::printf("{\"input\":\"%s\",\"mode\":\"%s\",\"after_predecimation\":%lld,\"bucket_collapses\":%lld,"
                   "\"heap_collapses\":%lld,\"rejected\":%lld,\"edge_evaluations\":%lld,\"pixel_checks\":%lld,"
-                  "\"edge_flips\":%lld,\"witness_rejects\":%lld,"
+                  "\"edge_flips\":%lld,\"witness_rejects\":%lld,\"placement_fallbacks\":%lld,"
                   "\"predecimate_s\":%.4f,\"setup_s\":%.4f,\"bucket_s\":%.4f,\"heap_s\":%.4f,\"flip_s\":%.4f}\n",
                   in.name.c_str(), mode == 0 ? "ratio" : "max-error", (long long)st.trianglesAfterPredecimation,
                   (long long)st.bucketCollapses, (long long)st.heapCollapses, (long long)st.rejectedByError,
                   (long long)st.edgeEvaluations, (long long)st.pixelChecks, (long long)st.edgeFlips,
-                  (long long)st.witnessRejects, st.predecimateSeconds, st.setupSeconds, st.bucketSeconds,
+                  (long long)st.witnessRejects, (long long)st.placementFallbacks, st.predecimateSeconds, st.setupSeconds, st.bucketSeconds,
                   st.heapSeconds, st.flipSeconds);
     }
   }

@@ -321,7 +321,11 @@ class Simplifier {
   // The two queues.
   void bestTargets(uint32_t u, std::vector<std::pair<double, uint32_t>>& out);
   void bucketStage(double bound);
+  // The exact evaluation of an edge: its valid placements, cheapest first
+  // (up to four), into placements_; returns the cheapest (invalid: none).
   Plan evaluateEdge(uint32_t a, uint32_t b);
+  std::array<Plan, 4> placements_;
+  int placementCount_ = 0;
   double estimateEdge(uint32_t a, uint32_t b);
   void heapStage(double bound, bool onlyFlipped = false);
   struct TriError { double max = -1; };  // < 0: unknown
@@ -1092,19 +1096,25 @@ void Simplifier::bucketStage(double bound) {
 }
 
 // The exact evaluation of edge (a, b): every allowed contraction (both
-// half-edge directions the border rules allow; for two free vertices also
-// the optimal position of the 3x3 system, with the endpoints and midpoint as
-// fallback when it is singular or flips a triangle), the cheapest valid one.
-// The link condition is the caller's to test (no placement depends on it).
+// half-edge directions the border rules allow; for two free vertices the
+// optimal position of the 3x3 system, the endpoints and the midpoint), the
+// valid ones (no flip, no sliver) kept in placements_, cheapest first (ties
+// in the order above): when the cheapest fails the vertical bound, the heap
+// tries the next (town 512^2 at 0.5 m: 3514 -> 1969 triangles; the optimal
+// position often lands a vertex off a wall that an endpoint keeps). The
+// link condition is the caller's to test (no placement depends on it).
 Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
-  Plan best;
+  placementCount_ = 0;
   ++stats_.edgeEvaluations;
   const int shared = sharedTriangles(a, b);
-  if (shared < 1) return best;
+  if (shared < 1) return Plan{};
   const EdgeCost ec = edgeCostOf(a, b);
   auto consider = [&](uint32_t r, uint32_t k, const Vec3& pos) {
-    Plan p{r, k, pos, costAt(ec, pos)};
-    if (p.cost < best.cost && fanStaysValid(p)) best = p;
+    const Plan p{r, k, pos, costAt(ec, pos)};
+    if (!fanStaysValid(p)) return;
+    int i = placementCount_++;  // insertion: stable, cheapest first
+    for (; i > 0 && p.cost < placements_[i - 1].cost; --i) placements_[i] = placements_[i - 1];
+    placements_[i] = p;
   };
   if (kind_[a] == kFree && kind_[b] == kFree) {
     const uint32_t k = std::min(a, b), r = std::max(a, b);
@@ -1115,11 +1125,11 @@ Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
     consider(r, k, pa);
     consider(r, k, pb);
     consider(r, k, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
-    return best;
+  } else {
+    if (mayRemoveOnto(a, b, shared)) consider(a, b, mesh_.positions[b]);
+    if (mayRemoveOnto(b, a, shared)) consider(b, a, mesh_.positions[a]);
   }
-  if (mayRemoveOnto(a, b, shared)) consider(a, b, mesh_.positions[b]);
-  if (mayRemoveOnto(b, a, shared)) consider(b, a, mesh_.positions[a]);
-  return best;
+  return placementCount_ > 0 ? placements_[0] : Plan{};
 }
 
 // A lower bound of evaluateEdge(a, b).cost, without its topology and flip
@@ -1190,17 +1200,35 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
       if (linkConditionHolds(e.a, e.b)) heap.push({float(p.cost), e.a, e.b, e.stamp});
       continue;
     }
-    if (refusedByWitness(p, bound)) { ++stats_.rejectedByError; continue; }
-    if (!linkConditionHolds(e.a, e.b)) continue;
-    if (!pixelsWithin(p, bound)) { ++stats_.rejectedByError; continue; }
-    collapse(p);
+    // The placements in cost order, the first within the bound collapses.
+    // (The link condition, which no placement changes, once before the
+    // first full scan.)
+    const Plan* chosen = nullptr;
+    bool linkTested = false, unlinked = false;
+    for (int i = 0; i < placementCount_ && !chosen && !unlinked; ++i) {
+      const Plan& q = placements_[i];
+      if (refusedByWitness(q, bound)) continue;
+      if (!linkTested) {
+        linkTested = true;
+        unlinked = !linkConditionHolds(e.a, e.b);
+        if (unlinked) break;
+      }
+      if (pixelsWithin(q, bound)) chosen = &q;
+    }
+    if (!chosen) {
+      if (!unlinked) ++stats_.rejectedByError;
+      continue;
+    }
+    const Plan q = *chosen;
+    collapse(q);
     ++stats_.heapCollapses;
-    ++version_[p.kept];
-    ++version_[p.removed];
-    ringOf(p.kept, ring);
+    stats_.placementFallbacks += chosen != &placements_[0];
+    ++version_[q.kept];
+    ++version_[q.removed];
+    ringOf(q.kept, ring);
     for (uint32_t w : ring) {
-      if (kind_[w] == kLocked && kind_[p.kept] == kLocked) continue;
-      const uint32_t a = std::min(w, p.kept), b = std::max(w, p.kept);
+      if (kind_[w] == kLocked && kind_[q.kept] == kLocked) continue;
+      const uint32_t a = std::min(w, q.kept), b = std::max(w, q.kept);
       const double c = estimateEdge(a, b);
       if (c < kInf) heap.push({float(c), a, b, version_[a] + version_[b]});
     }

@@ -113,13 +113,16 @@ struct SimplifyOptions {
   // flipMinGain of the triangles: up to flipCycles rounds at the final bound
   // in error mode, ratioFlipCycles after every stage in ratio mode. 0
   // disables. (Town 512^2 at 0.5 m: 9.3k -> 5.3k triangles; at 0.5 %: RMSE
-  // 0.61 -> 0.44 m, max 6.4 -> 3.2 m.)
+  // 0.61 -> 0.44 m, max 6.4 -> 3.2 m. Since the heap tries every valid
+  // placement of an edge, error mode at 0.5 m: 0 / 1 / 6 rounds: town 2994
+  // / 2187 / 1969 triangles in 0.107 / 0.125 / 0.145 s, Montpellier 19.0k
+  // / 18.2k / 17.7k in 0.16 / 0.22 / 0.29 s: one round by default.)
   int flipPasses = 1;
   // Ratio mode: flip passes over the bulk stage's (Delaunay) mesh before the
   // first heap stage. (Town 512^2 at 0.5 %: RMSE 0.180 -> 0.145 m at the
   // same time; the real DSMs' RMSE within +-1 %.)
   int bulkFlipPasses = 3;
-  int flipCycles = 6;
+  int flipCycles = 1;
   int ratioFlipCycles = 3;
   double flipMinGain = 0.01;
   // Height refit (kImproved only): after the last collapse, Gauss-Seidel
@@ -166,6 +169,7 @@ struct SimplifyStats {
   int64_t pixelChecks = 0;        // pixel centres interpolated by the exact vertical checks
   int64_t edgeFlips = 0;          // error-driven edge flips
   int64_t witnessRejects = 0;     // collapses refused by the pixel that refused the vertex's last one, without a scan
+  int64_t placementFallbacks = 0; // heap collapses at a placement other than the cheapest (which failed the bound)
   // Thread CPU seconds per phase (diagnostics: not deterministic).
   double predecimateSeconds = 0, setupSeconds = 0, bucketSeconds = 0, heapSeconds = 0, flipSeconds = 0;
 };
