@@ -114,32 +114,6 @@ void addColorShare(ColorMoments& m, double w, const Rgb& rgb) {
   m.ss += w * (double(rgb.r) * rgb.r + double(rgb.g) * rgb.g + double(rgb.b) * rgb.b);
 }
 
-// The quadric sums of source triangles, corner by corner, in order: the
-// planes of consecutive corners with the same owner are summed in locals and
-// added to that owner's quadric when the owner changes (most corners share
-// their owner with the previous one).
-class OwnerQuadricRun {
- public:
-  explicit OwnerQuadricRun(std::vector<Quadric>& quadrics) : quadrics_(quadrics) {}
-  ~OwnerQuadricRun() { flush(); }
-  void add(uint32_t owner, const Quadric& plane) {
-    if (owner != owner_) {
-      flush();
-      owner_ = owner;
-      sum_ = Quadric{};
-    }
-    sum_ += plane;
-  }
-
- private:
-  void flush() {
-    if (owner_ != std::numeric_limits<uint32_t>::max()) quadrics_[owner_] += sum_;
-  }
-  std::vector<Quadric>& quadrics_;
-  uint32_t owner_ = std::numeric_limits<uint32_t>::max();
-  Quadric sum_;
-};
-
 // Vertex -> incident triangles, in one flat pool. A vertex whose list
 // outgrows its slot moves to the end of the pool (amortised, no per-collapse
 // allocation once the pool has grown).
@@ -276,9 +250,7 @@ class Simplifier {
  private:
   bool greedyOnly(TileMesh* out);
   // Setup.
-  void initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner);
-  void initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner);
-  std::vector<uint32_t> ownersOf(std::size_t gridVertices, const std::vector<uint32_t>& kept) const;
+  void initQuadricsAndColors();
   void classifyVertices();
   void segmentPlanarRegions();
   // Topology and geometry tests.
@@ -418,103 +390,33 @@ int Simplifier::keptWeight(uint32_t t) const {
   return SimplifyOptions::kRatioCrossingWeight;
 }
 
-// Per-vertex quadrics and colour moments from the planes of `source`'s
-// triangles (GH97: a third of each triangle's area to each corner). With
-// `owner`, source vertex v's share goes to vertex owner[v] of mesh_ (the
-// pre-decimated mesh keeps the quadrics of the full-resolution surface).
-// Colour: each source vertex's colour once, weighted by the thirds of all its
-// triangles, in vertex order.
-void Simplifier::initQuadricsAndColors(const TileMesh& source, const std::vector<uint32_t>* owner) {
+// Per-vertex quadrics and colour moments from the planes of mesh_'s
+// triangles (GH97: a third of each triangle's area to each corner): the
+// heap's input, the bulk stage's mesh where it ran. (Quadrics summed from
+// the grid's triangles onto the bulk mesh's vertices, as before session 11,
+// cost a fifth of the town's simplify time for no fewer triangles once the
+// heap tries every placement: town 512^2 at 0.5 m 2187 -> 2261 triangles,
+// Bresse filled 3891 -> 3797, Montpellier 18158 -> 18282; at 0.5 % the RMSE
+// within -5 to +6 %.) Colour: each vertex's colour once, weighted by the
+// thirds of all its triangles, in vertex order.
+void Simplifier::initQuadricsAndColors() {
   const std::size_t n = mesh_.positions.size();
   quadric_.assign(n, Quadric{});
   color_.assign(n, ColorMoments{});
-  std::vector<double> weight(useColor_ ? source.positions.size() : 0, 0.0);
-  {
-    OwnerQuadricRun run(quadric_);
-    for (const Tri& t : source.triangles) {
-      Quadric plane;
-      double w;
-      if (!thirdAreaPlane(local(source.positions[t.v[0]]), local(source.positions[t.v[1]]),
-                          local(source.positions[t.v[2]]), &plane, &w))
-        continue;
-      for (uint32_t v : t.v) {
-        run.add(owner ? (*owner)[v] : v, plane);
-        if (useColor_) weight[v] += w;
-      }
+  std::vector<double> weight(useColor_ ? n : 0, 0.0);
+  for (const Tri& t : mesh_.triangles) {
+    Quadric plane;
+    double w;
+    if (!thirdAreaPlane(local(mesh_.positions[t.v[0]]), local(mesh_.positions[t.v[1]]),
+                        local(mesh_.positions[t.v[2]]), &plane, &w))
+      continue;
+    for (uint32_t v : t.v) {
+      quadric_[v] += plane;
+      if (useColor_) weight[v] += w;
     }
   }
   for (uint32_t v = 0; v < weight.size(); ++v)
-    if (weight[v] > 0) addColorShare(color_[owner ? (*owner)[v] : v], weight[v], source.colors[v]);
-}
-
-// The sums of initQuadricsAndColors(buildGridMesh(grid_), &owner), in the
-// same order (the same bits), without the mesh: a pixel's colour is added
-// when its row is complete.
-void Simplifier::initQuadricsAndColorsFromGrid(const std::vector<uint32_t>& owner) {
-  const std::size_t n = mesh_.positions.size();
-  quadric_.assign(n, Quadric{});
-  color_.assign(n, ColorMoments{});
-  const int w = grid_.width;
-  // Colour weight and owner of the pixels of row r (slot r % 2) while its
-  // triangles come.
-  std::vector<double> weightRow[2] = {std::vector<double>(w, 0.0), std::vector<double>(w, 0.0)};
-  std::vector<uint32_t> ownerRow[2] = {std::vector<uint32_t>(w), std::vector<uint32_t>(w)};
-  int northRow = 0;
-  auto finishRow = [&](int j) {
-    std::vector<double>& weight = weightRow[j % 2];
-    if (useColor_ && j < grid_.height) {
-      const Rgb* rgb = &grid_.colors[grid_.index(0, j)];
-      for (int i = 0; i < w; ++i)
-        if (weight[i] > 0) addColorShare(color_[ownerRow[j % 2][i]], weight[i], rgb[i]);
-    }
-    std::fill(weight.begin(), weight.end(), 0.0);
-  };
-  OwnerQuadricRun run(quadric_);
-  forEachGridTriangleCorners(grid_, [&](const std::array<GridCorner, 3>& c) {
-    const int cellRow = std::min({c[0].row, c[1].row, c[2].row});
-    for (; northRow < cellRow; ++northRow) finishRow(northRow);
-    Vec3 p[3];
-    for (int k = 0; k < 3; ++k)
-      p[k] = {grid_.xs[c[k].col] - origin_.x, grid_.ys[c[k].row] - origin_.y,
-              double(grid_.z[c[k].pixel]) - origin_.z};
-    Quadric plane;
-    double wt;
-    if (!thirdAreaPlane(p[0], p[1], p[2], &plane, &wt)) return;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t o = owner[c[k].vertex];
-      run.add(o, plane);
-      weightRow[c[k].row % 2][c[k].col] += wt;
-      ownerRow[c[k].row % 2][c[k].col] = o;
-    }
-  });
-  finishRow(northRow);
-  finishRow(northRow + 1);
-}
-
-// owner[v] for every grid vertex v: the nearest corner (seen from above) of
-// a coarse triangle covering it; kept[c] is the grid vertex of coarse vertex c.
-std::vector<uint32_t> Simplifier::ownersOf(std::size_t gridVertices, const std::vector<uint32_t>& kept) const {
-  std::vector<uint32_t> owner(gridVertices, kNone);
-  std::vector<uint32_t> vertexOf(grid_.z.size(), kNone);
-  uint32_t next = 0;
-  for (std::size_t k = 0; k < grid_.z.size(); ++k)
-    if (!std::isnan(grid_.z[k])) vertexOf[k] = next++;
-  for (uint32_t c = 0; c < kept.size(); ++c) owner[kept[c]] = c;
-  for (const Tri& t : mesh_.triangles) {
-    const Vec3& a = mesh_.positions[t.v[0]];
-    const Vec3& b = mesh_.positions[t.v[1]];
-    const Vec3& c = mesh_.positions[t.v[2]];
-    forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int col, int row) {
-      const uint32_t v = vertexOf[grid_.index(col, row)];
-      if (v == kNone || owner[v] != kNone) return true;
-      const double x = grid_.xs[col], y = grid_.ys[row];
-      auto d2 = [&](const Vec3& p) { return (p.x - x) * (p.x - x) + (p.y - y) * (p.y - y); };
-      const double da = d2(a), db = d2(b), dc = d2(c);
-      owner[v] = da <= db && da <= dc ? t.v[0] : (db <= dc ? t.v[1] : t.v[2]);
-      return true;
-    });
-  }
-  return owner;
+    if (weight[v] > 0) addColorShare(color_[v], weight[v], mesh_.colors[v]);
 }
 
 // Interior vertices (closed fan) are free; a boundary vertex may slide along
@@ -1476,13 +1378,12 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
                          int64_t(grid_.width) * grid_.height >= opt_.predecimateMinPixels;
   // From the grid: the grid mesh's triangle count and its first triangle's
   // first height, without the mesh.
-  int64_t gridTriangles = 0, gridVertices = 0;
+  int64_t gridTriangles = 0;
   double firstZ = 0;
   if (fromGrid_ && bulkStage && grid_.width >= 3 && grid_.height >= 3) {
     std::size_t firstPixel = 0;
     gridTriangles = gridTriangleCount(grid_, &firstPixel);
     if (gridTriangles > 0) firstZ = double(grid_.z[firstPixel]);
-    gridVertices = std::count_if(grid_.z.begin(), grid_.z.end(), [](float z) { return !std::isnan(z); });
   }
   if (fromGrid_ && gridTriangles == 0) {
     mesh_ = buildGridMesh(grid_);
@@ -1534,14 +1435,11 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     }
     opt_.method = SimplifyMethod::kImproved;  // a window greedy insertion cannot take
   }
-  TileMesh gridMesh;  // the input, when mesh_ is its pre-decimation
-  std::vector<uint32_t> owner;
   if (bulkStage) {
     PredecimateOptions po;
     po.bound = opt_.ratio > 0 ? opt_.predecimateRatioError : opt_.predecimateFraction * opt_.maxError;
     po.colorTolerance = useColor_ && opt_.ratio > 0 ? opt_.predecimateColorTolerance : 0.0;
     TileMesh coarse;
-    std::vector<uint32_t> kept;
     GreedyInsertionOptions gio;
     gio.bound = po.bound;
     gio.minTriangles = targetTriangles_;
@@ -1550,16 +1448,14 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     // the grid mesh from the grid when it was not built.
     bool made = false;
     if (po.bound > 0) {
-      made = fromGrid_ ? greedyInsertionFromGrid(grid_, &coarse, gio, nullptr, &kept)
-                       : greedyInsertionMesh(grid_, mesh_, &coarse, gio, nullptr, &kept);
+      made = fromGrid_ ? greedyInsertionFromGrid(grid_, &coarse, gio)
+                       : greedyInsertionMesh(grid_, mesh_, &coarse, gio);
       if (!made)
-        made = fromGrid_ ? predecimateGrid(grid_, &coarse, po, nullptr, &kept)
-                         : predecimateGridMesh(grid_, mesh_, &coarse, po, nullptr, &kept);
+        made = fromGrid_ ? predecimateGrid(grid_, &coarse, po) : predecimateGridMesh(grid_, mesh_, &coarse, po);
     }
     if (made && static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
-      if (!fromGrid_) gridMesh = std::move(mesh_);
       mesh_ = std::move(coarse);
-      owner = ownersOf(fromGrid_ ? std::size_t(gridVertices) : gridMesh.positions.size(), kept);
+      fromGrid_ = false;
       stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
     } else if (fromGrid_) {  // the heap works on the grid mesh itself
       mesh_ = buildGridMesh(grid_);
@@ -1589,14 +1485,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   queued_.assign(n, 0);
   version_.assign(n, 0);
   vt_.build(mesh_.triangles, n);
-  if (fromGrid_) {
-    initQuadricsAndColorsFromGrid(owner);
-  } else if (owner.empty()) {
-    initQuadricsAndColors(mesh_, nullptr);
-  } else {
-    initQuadricsAndColors(gridMesh, &owner);
-    gridMesh = TileMesh{};
-  }
+  initQuadricsAndColors();
   evenLattice_ = evenlySpacedCentres(grid_);
   classifyVertices();
   segmentPlanarRegions();
