@@ -84,6 +84,7 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   SimplifyOptions options = ctx.config.simplifyOptions;
   options.cutHoleCornersInside = ctx.coreGround(tile.result.key);
   options.ratioRegion = options.cutHoleCornersInside;  // the ratio counts what the tile keeps
+  options.cutLines = options.cutHoleCornersInside;     // the cut stage cuts along the core's lines
   options.refitBorderHeights = true;  // the window border is overlap (cut away) or the raster's edge
   tile.mesh = simplifyGrid(tile.grid, options);
 }

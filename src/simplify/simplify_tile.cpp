@@ -259,6 +259,17 @@ class Simplifier {
   bool linkConditionHolds(uint32_t a, uint32_t b);
   bool mayRemoveOnto(uint32_t r, uint32_t k, int shared) const;
   bool mayShortenOutline(uint32_t r, uint32_t k) const;
+  // p, moved onto a line of opt_.cutLines it lies beside (closer than
+  // kCutLineSnapPixels, not on it); x and y separately.
+  Vec3 ontoCutLines(Vec3 p) const {
+    const double sx = SimplifyOptions::kCutLineSnapPixels * frame_.dx;
+    const double sy = SimplifyOptions::kCutLineSnapPixels * frame_.dy;
+    for (double line : {opt_.cutLines.xmin, opt_.cutLines.xmax})
+      if (std::fabs(p.x - line) < sx) p.x = line;
+    for (double line : {opt_.cutLines.ymin, opt_.cutLines.ymax})
+      if (std::fabs(p.y - line) < sy) p.y = line;
+    return p;
+  }
   // On one of the window's four border lines (the outermost pixel centres).
   bool onWindowBorder(const Vec3& p) const {
     return p.x == grid_.xs.front() || p.x == grid_.xs.back() || p.y == grid_.ys.front() || p.y == grid_.ys.back();
@@ -1021,12 +1032,12 @@ Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
   if (kind_[a] == kFree && kind_[b] == kFree) {
     const uint32_t k = std::min(a, b), r = std::max(a, b);
     double x, y, z;
-    if (ec.q.minimizer(&x, &y, &z)) consider(r, k, {x + origin_.x, y + origin_.y, z + origin_.z});
+    if (ec.q.minimizer(&x, &y, &z)) consider(r, k, ontoCutLines({x + origin_.x, y + origin_.y, z + origin_.z}));
     const Vec3& pa = mesh_.positions[a];
     const Vec3& pb = mesh_.positions[b];
     consider(r, k, pa);
     consider(r, k, pb);
-    consider(r, k, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
+    consider(r, k, ontoCutLines({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2}));
   } else {
     if (mayRemoveOnto(a, b, shared)) consider(a, b, mesh_.positions[b]);
     if (mayRemoveOnto(b, a, shared)) consider(b, a, mesh_.positions[a]);

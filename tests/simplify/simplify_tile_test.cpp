@@ -10,6 +10,7 @@
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/greedy_insertion.hpp"
+#include "landmesh/simplify/triangle_raster.hpp"
 #include "simplify/simplify_test_support.hpp"
 #include "test_support.hpp"
 
@@ -264,6 +265,40 @@ TEST(SimplifyTile, HeapFallsBackToTheNextPlacementWithinTheBound) {
     expectTileInvariants(in, out, g);
     EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);
     EXPECT_GT(st.placementFallbacks, st.heapCollapses / 20) << st.heapCollapses << " heap collapses";
+  }
+}
+
+// Placements off the lattice (the quadric's optimum) land micrometres
+// beside pixel edges at walls; where such an edge is a cut line
+// (cutLines), the vertex goes onto it instead, within the bound.
+TEST(SimplifyTile, PlacementsBesideACutLineLandOnIt) {
+  const HeightGrid g = test::townWindow(256, 0.0);
+  const GridFrame f = GridFrame::of(g);
+  const double snap = SimplifyOptions::kCutLineSnapPixels * f.dx;
+  const TileMesh in = buildGridMesh(g);
+  const TileMesh free = simplifyTile(g, in, errorMode(0.5));
+  // Vertical pixel edges (x = x0 + (k + 1/2) dx, where the pipeline cuts)
+  // with a vertex beside them.
+  std::vector<double> edges;
+  for (const Vec3& p : free.positions) {
+    const double e = f.x0 + (std::round((p.x - f.x0) / f.dx - 0.5) + 0.5) * f.dx;
+    if (p.x != e && std::fabs(p.x - e) < snap && e > g.xs.front() && e < g.xs.back()) edges.push_back(e);
+  }
+  ASSERT_FALSE(edges.empty()) << "no vertex beside a pixel edge to test with";
+  for (double e : {edges.front(), edges.back()}) {
+    SCOPED_TRACE("line x = " + std::to_string(e));
+    SimplifyOptions o = errorMode(0.5);
+    o.cutLines = Rect{e, -SimplifyOptions::kUnbounded, SimplifyOptions::kUnbounded, SimplifyOptions::kUnbounded};
+    const TileMesh out = simplifyTile(g, in, o);
+    expectTileInvariants(in, out, g);
+    EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);
+    int beside = 0, on = 0;
+    for (const Vec3& p : out.positions) {
+      beside += p.x != e && std::fabs(p.x - e) < snap;
+      on += p.x == e;
+    }
+    EXPECT_EQ(beside, 0);
+    EXPECT_GT(on, 0);
   }
 }
 
