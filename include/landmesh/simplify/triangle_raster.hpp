@@ -125,29 +125,33 @@ bool forEachPixelRowInTriangle(const HeightGrid& g, const GridFrame& f, const Ve
   if (rowLo > rowHi) return true;
   const Vec3* v[3] = {&a, &b, &c};
   const double tol = slack * f.dx;
-  // Per edge: x on the edge at height y is p.x + ex (y - p.y) / ey.
+  // Per sloped edge: x on the edge at height y is p.x + (ex / ey) (y - p.y);
+  // edges going up (ey > 0) bound the span from the east, going down from
+  // the west; a horizontal edge only empties rows on its outer side.
   struct Edge {
-    double px, py, ex, ey;
-  } edges[3];
+    double px, py, slope;
+  } east[3], west[3];
+  int nEast = 0, nWest = 0;
+  struct Flat {
+    double py, ex;
+  } flat[3];
+  int nFlat = 0;
   for (int e = 0; e < 3; ++e) {
     const Vec3& p = *v[e];
     const Vec3& q = *v[(e + 1) % 3];
-    edges[e] = {p.x, p.y, q.x - p.x, q.y - p.y};
+    const double ex = q.x - p.x, ey = q.y - p.y;
+    if (ey == 0) flat[nFlat++] = {p.y, ex};
+    else if (ey > 0) east[nEast++] = {p.x, p.y, ex / ey};
+    else west[nWest++] = {p.x, p.y, ex / ey};
   }
   for (int row = rowLo; row <= rowHi; ++row) {
     const double y = g.ys[row];
     double lo = -INFINITY, hi = INFINITY;
     bool empty = false;
-    for (const Edge& e : edges) {
-      // Inside the counter-clockwise edge p->q: ex (y - py) - ey (x - px) >= 0.
-      if (e.ey == 0) {
-        if (e.ex * (y - e.py) < -tol * std::fabs(e.ex)) empty = true;
-      } else {
-        const double xb = e.px + e.ex * (y - e.py) / e.ey;
-        if (e.ey > 0) hi = std::min(hi, xb + tol);
-        else lo = std::max(lo, xb - tol);
-      }
-    }
+    // Inside the counter-clockwise edge p->q: ex (y - py) - ey (x - px) >= 0.
+    for (int k = 0; k < nFlat; ++k) empty |= flat[k].ex * (y - flat[k].py) < -tol * std::fabs(flat[k].ex);
+    for (int k = 0; k < nEast; ++k) hi = std::min(hi, east[k].px + east[k].slope * (y - east[k].py) + tol);
+    for (int k = 0; k < nWest; ++k) lo = std::max(lo, west[k].px + west[k].slope * (y - west[k].py) - tol);
     if (empty || lo > hi) continue;
     const int colLo = firstColumnAtLeast(g, f, lo);
     const int colHi = lastColumnAtMost(g, f, hi);
