@@ -82,6 +82,12 @@ Status Manifest::resume(const fs::path& dir, const nlohmann::json& fingerprint, 
         }
       }
     }
+    if (what == "version" && previous.contains("version") && previous["version"].is_string() &&
+        fingerprint.contains("version") && fingerprint["version"].is_string())
+      return Status::badInput("--resume: " + dir.string() + " was made by landmesh " +
+                              previous["version"].get<std::string>() + ", this is landmesh " +
+                              fingerprint["version"].get<std::string>() +
+                              ", whose tiles and seams differ (run without --resume to start again)");
     return Status::badInput("--resume: " + dir.string() + " was made with other " + what +
                             " (run without --resume to start again)");
   }

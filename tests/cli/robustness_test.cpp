@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -144,6 +145,18 @@ TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {
   // The default method named: the same run.
   EXPECT_EQ(test::runLandmesh(runArgs(out) + " --resume --simplify-method qem").exitCode, 0);
   EXPECT_EQ(outputs(out), ref);
+  // A folder another landmesh version made: refused, naming both versions
+  // (its finished tiles' seams would not match this version's new tiles).
+  {
+    std::ifstream in(out / ".landmesh" / "run.json");
+    nlohmann::json run = nlohmann::json::parse(in);
+    run["version"] = "0.0.1";
+    std::ofstream(out / ".landmesh" / "run.json") << run.dump(2) << "\n";
+  }
+  auto older = test::runLandmesh(runArgs(out) + " --resume");
+  EXPECT_EQ(older.exitCode, 2) << older.err;
+  EXPECT_NE(older.err.find("landmesh 0.0.1"), std::string::npos) << older.err;
+  EXPECT_NE(older.err.find(LANDMESH_VERSION), std::string::npos) << older.err;
 }
 
 TEST(Robustness, WriteFailureIsNamedExitsOneAndResumes) {
