@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "landmesh/io/atomic_file.hpp"
 #include "landmesh/synth/town_generator.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
 #include "test_support.hpp"
@@ -157,6 +158,29 @@ TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {
   EXPECT_EQ(older.exitCode, 2) << older.err;
   EXPECT_NE(older.err.find("landmesh 0.0.1"), std::string::npos) << older.err;
   EXPECT_NE(older.err.find(LANDMESH_VERSION), std::string::npos) << older.err;
+}
+
+// --resume trusts a folder made by the same landmesh version, so the tiles
+// may change only together with the version (CMakeLists.txt): the bytes of
+// this file's reference run are pinned to it. When this fails after a
+// change to the output, raise the version and put the new pair here. (GCC
+// builds only: another compiler may round differently.)
+TEST(Robustness, TilesChangeOnlyWithTheVersion) {
+#if defined(__clang__) || !defined(__GNUC__)
+  GTEST_SKIP() << "the pinned bytes are those of a GCC build";
+#else
+  static constexpr const char* kVersion = "0.2.0";
+  static constexpr uint64_t kTilesChecksum = 0xa883ffb3ce960b3eULL;
+  std::string all;
+  for (const auto& [name, bytes] : reference()) all += name + '\n' + std::to_string(checksum64(bytes)) + '\n';
+  const uint64_t sum = checksum64(all);
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "0x%016llxULL", static_cast<unsigned long long>(sum));
+  EXPECT_STREQ(LANDMESH_VERSION, kVersion) << "the version changed: pin its tiles here (kVersion, kTilesChecksum = "
+                                           << hex << ")";
+  EXPECT_EQ(sum, kTilesChecksum) << "the tiles changed without a new version: raise VERSION in CMakeLists.txt "
+                                 << "and set kVersion to it and kTilesChecksum = " << hex;
+#endif
 }
 
 TEST(Robustness, WriteFailureIsNamedExitsOneAndResumes) {
