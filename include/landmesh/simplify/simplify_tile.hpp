@@ -89,6 +89,16 @@ struct SimplifyOptions {
   // core: two neighbour windows then keep the grid mesh's outline along
   // the cut line between them, and their holes meet there exactly.
   Rect cutHoleCornersInside{-kUnbounded, -kUnbounded, kUnbounded, kUnbounded};
+  // The lines the caller will cut the result along (the pipeline passes
+  // the tile's core; unbounded: none). A placement off the pixel lattice
+  // (the quadric's optimum, a midpoint) closer than kCutLineSnapPixels
+  // pixels to one of them, across it, is moved onto it (then checked like
+  // any placement): a vertex a few micrometres beside a cut line would
+  // otherwise give a cluster of seam points nanometres apart and, once the
+  // neighbour's points are stitched in, slivers (24480 x 11570 town in
+  // session 11: one triangle of 6e-13 m^2 beside x = 2764.8 m).
+  Rect cutLines{-kUnbounded, -kUnbounded, kUnbounded, kUnbounded};
+  static constexpr double kCutLineSnapPixels = 0.01;
   // Bulk stage (kImproved only): before the heap, the grid mesh is replaced
   // by a coarse mesh whose vertical error is at most predecimateFraction *
   // maxError (error mode) or predecimateRatioError metres (ratio mode, where
@@ -100,16 +110,6 @@ struct SimplifyOptions {
   // colour). Windows of fewer than predecimateMinPixels pixels skip it.
   // (Town 512^2: at 0.5 m 5.3k -> 3.3k triangles and 1.3x faster than the
   // RTIN at 0.25 m; at 0.5 % RMSE 0.44 -> 0.18 m, max 3.2 -> 1.6 m.)
-  // The lines the caller will cut the result along (the pipeline passes
-  // the tile's core; unbounded: none). A placement off the pixel lattice
-  // (the quadric's optimum, a midpoint) closer than kCutLineSnapPixels
-  // pixels to one of them, across it, is moved onto it (then checked like
-  // any placement): a vertex a few micrometres beside a cut line would
-  // otherwise give a cluster of seam points nanometres apart and, once the
-  // neighbour's points are stitched in, slivers (24480 x 11570 town in
-  // session 11: one triangle of 6e-13 m^2 beside x = 2764.8 m).
-  Rect cutLines{-kUnbounded, -kUnbounded, kUnbounded, kUnbounded};
-  static constexpr double kCutLineSnapPixels = 0.01;
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
   double predecimateFraction = 1.0;
