@@ -110,10 +110,14 @@ struct SimplifyOptions {
   // colour). Windows of fewer than predecimateMinPixels pixels skip it.
   // (Town 512^2: at 0.5 m 5.3k -> 3.3k triangles and 1.3x faster than the
   // RTIN at 0.25 m; at 0.5 % RMSE 0.44 -> 0.18 m, max 3.2 -> 1.6 m.)
+  // predecimateRatioError 0.75 -> 1.0 m in session 11, with the heap trying
+  // every placement: at 0.5 % RMSE Bresse 1.215 -> 1.151 m, Montpellier
+  // 2.229 -> 2.146, Montpellier filled 1.986 -> 1.946, Bresse filled 0.990
+  // -> 1.015, town 0.074 -> 0.108; the real DSMs 1.4-1.6 times as fast.
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
   double predecimateFraction = 1.0;
-  double predecimateRatioError = 0.75;      // metres
+  double predecimateRatioError = 1.0;       // metres
   double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
   // Error-driven edge flips (kImproved only): a pass over the interior
   // edges flips every edge whose two triangles form a convex quadrilateral
