@@ -405,10 +405,10 @@ int Simplifier::keptWeight(uint32_t t) const {
 // triangles (GH97: a third of each triangle's area to each corner): the
 // heap's input, the bulk stage's mesh where it ran. (Quadrics summed from
 // the grid's triangles onto the bulk mesh's vertices, as before session 11,
-// cost a fifth of the town's simplify time for no fewer triangles once the
-// heap tries every placement: town 512^2 at 0.5 m 2187 -> 2261 triangles,
-// Bresse filled 3891 -> 3797, Montpellier 18158 -> 18282; at 0.5 % the RMSE
-// within -5 to +6 %.) Colour: each vertex's colour once, weighted by the
+// cost a fifth of the town's simplify time for about the same triangles
+// once the heap tries every placement: town 512^2 at 0.5 m 2187 -> 2257
+// triangles, Bresse filled 3891 -> 3797, Montpellier 18158 -> 18284; at
+// 0.5 % the RMSE within -5 to +6 %.) Colour: each vertex's colour once, weighted by the
 // thirds of all its triangles, in vertex order.
 void Simplifier::initQuadricsAndColors() {
   const std::size_t n = mesh_.positions.size();
@@ -1017,8 +1017,10 @@ void Simplifier::bucketStage(double bound) {
 // optimal position of the 3x3 system, the endpoints and the midpoint), the
 // valid ones (no flip, no sliver) kept in placements_, cheapest first (ties
 // in the order above): when the cheapest fails the vertical bound, the heap
-// tries the next (town 512^2 at 0.5 m: 3514 -> 1969 triangles; the optimal
-// position often lands a vertex off a wall that an endpoint keeps). The
+// tries the next (town 512^2 at 0.5 m with six flip rounds: 3514 -> 1969
+// triangles; 3213 of the 4592 heap collapses at the default are such
+// fallbacks: the optimal position often lands a vertex off a wall that an
+// endpoint keeps). The
 // link condition is the caller's to test (no placement depends on it).
 Plan Simplifier::evaluateEdge(uint32_t a, uint32_t b) {
   placementCount_ = 0;

@@ -25,7 +25,7 @@ using test::windowRect;
 // Flips keep every guarantee (bound, no flip seen from above, footprint,
 // holes, borders, determinism) and let the heap remove more of a town
 // window's triangles at the same bound (measured on the 512^2 benchmark
-// tile at 0.5 m: 2994 -> 2187 triangles with the default single round;
+// tile at 0.5 m: 3352 -> 2257 triangles with the default single round;
 // this 256^2 window: 804 -> 746 with holes).
 TEST(SimplifyEdgeFlips, TownWindowKeepsGuaranteesWithFewerTriangles) {
   for (double holes : {0.0, 0.01}) {

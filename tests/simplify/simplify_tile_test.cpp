@@ -254,7 +254,7 @@ TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
 // the edge's other valid placements before refusing it: on a town window
 // (walls, where the quadric's optimal point leaves a wall that an endpoint
 // keeps) many collapses happen that way, each within the bound (the
-// 512^2 benchmark tile: 3421 of 4627), with and without holes.
+// 512^2 benchmark tile: 3213 of 4592), with and without holes.
 TEST(SimplifyTile, HeapFallsBackToTheNextPlacementWithinTheBound) {
   for (double holes : {0.0, 0.02}) {
     SCOPED_TRACE("holes " + std::to_string(holes));

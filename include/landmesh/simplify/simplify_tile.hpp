@@ -127,10 +127,10 @@ struct SimplifyOptions {
   // flipMinGain of the triangles: up to flipCycles rounds at the final bound
   // in error mode, ratioFlipCycles after every stage in ratio mode. 0
   // disables. (Town 512^2 at 0.5 m: 9.3k -> 5.3k triangles; at 0.5 %: RMSE
-  // 0.61 -> 0.44 m, max 6.4 -> 3.2 m. Since the heap tries every valid
-  // placement of an edge, error mode at 0.5 m: 0 / 1 / 6 rounds: town 2994
-  // / 2187 / 1969 triangles in 0.107 / 0.125 / 0.145 s, Montpellier 19.0k
-  // / 18.2k / 17.7k in 0.16 / 0.22 / 0.29 s: one round by default.)
+  // 0.61 -> 0.44 m, max 6.4 -> 3.2 m. With session 11's heap, error mode
+  // at 0.5 m, 0 / 1 / 6 rounds: town 3352 / 2257 / 1985 triangles in 0.075
+  // / 0.089 / 0.104 s, Montpellier 19.1k / 18.3k / 17.9k in 0.14 / 0.19 /
+  // 0.25 s: one round by default.)
   int flipPasses = 1;
   // Ratio mode: flip passes over the bulk stage's (Delaunay) mesh before the
   // first heap stage. (Town 512^2 at 0.5 %: RMSE 0.180 -> 0.145 m at the
