@@ -1281,6 +1281,20 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
 // exact minimum along v's height) unless the clamp below shortens it;
 // vertices are visited in index order (deterministic). A pixel on an edge
 // of the fan counts for both triangles.
+// Whether the step dz leaves every pixel (r, l) of a fan within cap,
+// |r - dz l| <= cap, with a relative margin that rounding cannot cross: then
+// dz lies inside every pixel's interval [(r - cap) / l, (r + cap) / l] as
+// refitHeights computes them, and its clamp would leave dz as it is (the
+// same result without two divisions per pixel). Pixels with l == 0 do not
+// constrain the step.
+static bool stepWithinCap(const std::vector<std::pair<double, double>>& fan, double dz, double cap) {
+  for (const auto& [r, l] : fan) {
+    const double m = dz * l;
+    if (l != 0 && !(std::fabs(r - m) <= cap - 1e-12 * (std::fabs(r) + cap + std::fabs(m)))) return false;
+  }
+  return true;
+}
+
 void Simplifier::refitHeights(int passes, double growth, double limit) {
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
   std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
@@ -1322,14 +1336,16 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
       // A fan already beyond `limit` (the error bound's margin) is left as it is.
       if (worst > limit) continue;
       const double cap = std::min(growth * worst, limit);
-      double lo = -kInf, hi = kInf;
-      for (const auto& [r, l] : fan) {
-        if (l == 0) continue;  // (l < 0: a centre just outside, taken by the rasteriser's slack)
-        const double b1 = (r - cap) / l, b2 = (r + cap) / l;
-        lo = std::max(lo, std::min(b1, b2));
-        hi = std::min(hi, std::max(b1, b2));
+      if (!stepWithinCap(fan, dz, cap)) {
+        double lo = -kInf, hi = kInf;
+        for (const auto& [r, l] : fan) {
+          if (l == 0) continue;  // (l < 0: a centre just outside, taken by the rasteriser's slack)
+          const double b1 = (r - cap) / l, b2 = (r + cap) / l;
+          lo = std::max(lo, std::min(b1, b2));
+          hi = std::min(hi, std::max(b1, b2));
+        }
+        dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
       }
-      dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
       // Steps under a nanometre are rounding (an exact fit, a bound of 0):
       // moving by them could only add rounding to the errors.
       if (!(std::fabs(dz) >= 1e-9)) continue;

@@ -146,14 +146,14 @@ inline int64_t gridTrianglesInCore(const HeightGrid& g, const Rect& core) {
     for (int i = 0; i + 1 < g.width; ++i) {
       const double xw = xs[i], xe = xs[i + 1];
       if (xe <= core.xmin || xw >= core.xmax) continue;
-      CellTriangle tri[2];
-      const int count = cellTriangles(cellSplit(!std::isnan(zn[i]), !std::isnan(zn[i + 1]), !std::isnan(zs[i]),
-                                                !std::isnan(zs[i + 1]), zn[i], zn[i + 1], zs[i], zs[i + 1]),
-                                      tri);
-      if (rowInside && xw >= core.xmin && xe <= core.xmax) {
-        n += count;
+      const bool va = !std::isnan(zn[i]), vb = !std::isnan(zn[i + 1]), vc = !std::isnan(zs[i]), vd = !std::isnan(zs[i + 1]);
+      if (rowInside && xw >= core.xmin && xe <= core.xmax) {  // cellSplit's count: 2 for 4 valid corners, 1 for 3
+        const int valid = va + vb + vc + vd;
+        n += valid == 4 ? 2 : valid == 3 ? 1 : 0;
         continue;
       }
+      CellTriangle tri[2];
+      const int count = cellTriangles(cellSplit(va, vb, vc, vd, zn[i], zn[i + 1], zs[i], zs[i + 1]), tri);
       const double cx[4] = {xw, xe, xw, xe}, cy[4] = {yn, yn, ysouth, ysouth};
       for (int k = 0; k < count; ++k) {
         const CellTriangle& t = tri[k];
