@@ -1272,15 +1272,6 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   return true;
 }
 
-// Gauss-Seidel on the least-squares heights: for a vertex v (which ones:
-// refitsHeightOf) the mesh over its fan is
-// z_mesh + dz * lambda_v (lambda_v the hat function of v: 1 at v, 0 at its
-// triangles' other vertices), so the squared error of the fan's pixels is
-// smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
-// step never raises the total (the objective is convex and the step is its
-// exact minimum along v's height) unless the clamp below shortens it;
-// vertices are visited in index order (deterministic). A pixel on an edge
-// of the fan counts for both triangles.
 // Whether the step dz leaves every pixel (r, l) of a fan within cap,
 // |r - dz l| <= cap, with a relative margin that rounding cannot cross: then
 // dz lies inside every pixel's interval [(r - cap) / l, (r + cap) / l] as
@@ -1295,6 +1286,15 @@ static bool stepWithinCap(const std::vector<std::pair<double, double>>& fan, dou
   return true;
 }
 
+// Gauss-Seidel on the least-squares heights: for a vertex v (which ones:
+// refitsHeightOf) the mesh over its fan is
+// z_mesh + dz * lambda_v (lambda_v the hat function of v: 1 at v, 0 at its
+// triangles' other vertices), so the squared error of the fan's pixels is
+// smallest at dz = sum lambda (z - z_mesh) / sum lambda^2. Each
+// step never raises the total (the objective is convex and the step is its
+// exact minimum along v's height) unless the clamp below shortens it;
+// vertices are visited in index order (deterministic). A pixel on an edge
+// of the fan counts for both triangles.
 void Simplifier::refitHeights(int passes, double growth, double limit) {
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
   std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
