@@ -289,7 +289,7 @@ class Simplifier {
   bool verticalErrorWithin(const Plan& p, double bound) const;
   bool refusedByWitness(const Plan& p, double bound) const;
   bool pixelsWithin(const Plan& p, double bound) const;
-  void buildBlockPlanes();
+  void sizeBlockPlanes();
   bool triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const;
   double cost(const Plan& p) const;
   // The parts of an edge's cost that do not depend on the placement.
@@ -347,9 +347,13 @@ class Simplifier {
   // Per kBlock x kBlock pixel block: least-squares plane z = z0 + gx (x - x0)
   // + gy (y - y0) through its valid pixels and the largest residual (NaN-free
   // blocks and blocks with holes alike; an all-nodata block has residual -1).
+  // Computed on first use (blockPlane): only triangles spanning at least
+  // kMinBlockSpan + 1 blocks each way use them.
   static constexpr int kBlock = 8;
-  struct BlockPlane { double x0, y0, z0, gx, gy, residual; };
-  std::vector<BlockPlane> blocks_;
+  static constexpr int kMinBlockSpan = 16;
+  struct BlockPlane { double x0, y0, z0, gx, gy, residual; bool computed; };
+  mutable std::vector<BlockPlane> blocks_;
+  const BlockPlane& blockPlane(int bx, int by) const;
   int blocksX_ = 0, blocksY_ = 0;
   mutable std::vector<uint8_t> clearScratch_;
   mutable std::vector<uint32_t> witness_;  // per vertex: the pixel that refused its last removal, or kNone
@@ -741,55 +745,60 @@ bool Simplifier::pixelsWithin(const Plan& p, double bound) const {
   return ok;
 }
 
-void Simplifier::buildBlockPlanes() {
+void Simplifier::sizeBlockPlanes() {
   blocksX_ = (grid_.width + kBlock - 1) / kBlock;
   blocksY_ = (grid_.height + kBlock - 1) / kBlock;
   blocks_.assign(std::size_t(blocksX_) * blocksY_, BlockPlane{});
-  for (int by = 0; by < blocksY_; ++by)
-    for (int bx = 0; bx < blocksX_; ++bx) {
-      const int i0 = bx * kBlock, j0 = by * kBlock;
-      const int i1 = std::min(i0 + kBlock, grid_.width), j1 = std::min(j0 + kBlock, grid_.height);
-      BlockPlane& bp = blocks_[std::size_t(by) * blocksX_ + bx];
-      bp.x0 = grid_.xs[i0];
-      bp.y0 = grid_.ys[j0];
-      // Normal equations of the plane fit in (x - x0, y - y0).
-      double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
-      for (int j = j0; j < j1; ++j)
-        for (int i = i0; i < i1; ++i) {
-          const float z = grid_.at(i, j);
-          if (std::isnan(z)) continue;
-          const double x = grid_.xs[i] - bp.x0, y = grid_.ys[j] - bp.y0;
-          n += 1; sx += x; sy += y; sz += z; sxx += x * x; sxy += x * y; syy += y * y; sxz += x * z; syz += y * z;
-        }
-      if (n == 0) { bp.residual = -1; continue; }
-      bp.z0 = sz / n;
-      // Centred: solve [cxx cxy; cxy cyy] g = [cxz; cyz]; singular -> flat.
-      const double cxx = sxx - sx * sx / n, cxy = sxy - sx * sy / n, cyy = syy - sy * sy / n;
-      const double cxz = sxz - sx * sz / n, cyz = syz - sy * sz / n;
-      const double det = cxx * cyy - cxy * cxy;
-      if (det > 1e-12 * (cxx * cyy + 1e-30)) {
-        bp.gx = (cxz * cyy - cyz * cxy) / det;
-        bp.gy = (cyz * cxx - cxz * cxy) / det;
-      }
-      bp.z0 = (sz - bp.gx * sx - bp.gy * sy) / n;
-      double r = 0;
-      for (int j = j0; j < j1; ++j)
-        for (int i = i0; i < i1; ++i) {
-          const float z = grid_.at(i, j);
-          if (std::isnan(z)) continue;
-          r = std::max(r, std::fabs(bp.z0 + bp.gx * (grid_.xs[i] - bp.x0) + bp.gy * (grid_.ys[j] - bp.y0) - z));
-        }
-      bp.residual = r;
+}
+
+const Simplifier::BlockPlane& Simplifier::blockPlane(int bx, int by) const {
+  BlockPlane& bp = blocks_[std::size_t(by) * blocksX_ + bx];
+  if (bp.computed) return bp;
+  bp.computed = true;
+  const int i0 = bx * kBlock, j0 = by * kBlock;
+  const int i1 = std::min(i0 + kBlock, grid_.width), j1 = std::min(j0 + kBlock, grid_.height);
+  bp.x0 = grid_.xs[i0];
+  bp.y0 = grid_.ys[j0];
+  // Normal equations of the plane fit in (x - x0, y - y0).
+  double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
+  for (int j = j0; j < j1; ++j)
+    for (int i = i0; i < i1; ++i) {
+      const float z = grid_.at(i, j);
+      if (std::isnan(z)) continue;
+      const double x = grid_.xs[i] - bp.x0, y = grid_.ys[j] - bp.y0;
+      n += 1; sx += x; sy += y; sz += z; sxx += x * x; sxy += x * y; syy += y * y; sxz += x * z; syz += y * z;
     }
+  if (n == 0) { bp.residual = -1; return bp; }
+  bp.z0 = sz / n;
+  // Centred: solve [cxx cxy; cxy cyy] g = [cxz; cyz]; singular -> flat.
+  const double cxx = sxx - sx * sx / n, cxy = sxy - sx * sy / n, cyy = syy - sy * sy / n;
+  const double cxz = sxz - sx * sz / n, cyz = syz - sy * sz / n;
+  const double det = cxx * cyy - cxy * cxy;
+  if (det > 1e-12 * (cxx * cyy + 1e-30)) {
+    bp.gx = (cxz * cyy - cyz * cxy) / det;
+    bp.gy = (cyz * cxx - cxz * cxy) / det;
+  }
+  bp.z0 = (sz - bp.gx * sx - bp.gy * sy) / n;
+  double r = 0;
+  for (int j = j0; j < j1; ++j)
+    for (int i = i0; i < i1; ++i) {
+      const float z = grid_.at(i, j);
+      if (std::isnan(z)) continue;
+      r = std::max(r, std::fabs(bp.z0 + bp.gx * (grid_.xs[i] - bp.x0) + bp.gy * (grid_.ys[j] - bp.y0) - z));
+    }
+  bp.residual = r;
+  return bp;
 }
 
 // Exact: is every valid pixel centre inside the closed triangle (the pixel
 // set of forEachPixelInTriangle) within `limit` of the triangle's plane?
-// A block whose four corner pixel centres are inside the triangle is cleared
-// without visiting its pixels when the bound |plane - block plane| at its
-// corners (a linear function: its maximum over the block is at a corner)
-// plus the block's residual is within the limit; every other pixel is
-// interpolated.
+// In a triangle spanning more than kMinBlockSpan blocks each way, a block
+// whose four corner pixel centres are inside it is cleared without visiting
+// its pixels when the bound |plane - block plane| at its corners (a linear
+// function: its maximum over the block is at a corner) plus the block's
+// residual is within the limit; every other pixel is interpolated. (From
+// three blocks on, as before session 12, the tests and the planes cost more
+// than the pixels they save: town 512^2 7 % slower, the same result.)
 bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, double limit) const {
   const TrianglePlane plane = planeOf(a, b, c);
   const float* z = grid_.z.data();
@@ -821,7 +830,8 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
   const int bi1 = std::min(blocksX_ - 1, int(std::ceil((xmax - frame_.x0) / frame_.dx)) / kBlock);
   const int bj0 = std::max(0, int(std::floor((frame_.y0 - ymax) / frame_.dy)) / kBlock);
   const int bj1 = std::min(blocksY_ - 1, int(std::ceil((frame_.y0 - ymin) / frame_.dy)) / kBlock);
-  if (blocks_.empty() || bi1 - bi0 < 2 || bj1 - bj0 < 2) return forEachPixelRowInTriangle(grid_, frame_, a, b, c, spanOk);
+  if (blocks_.empty() || bi1 - bi0 < kMinBlockSpan || bj1 - bj0 < kMinBlockSpan)
+    return forEachPixelRowInTriangle(grid_, frame_, a, b, c, spanOk);
   const int nbx = bi1 - bi0 + 1;
   clearScratch_.assign(std::size_t(nbx) * (bj1 - bj0 + 1), 0);
   auto inside = [&](double x, double y) {
@@ -834,18 +844,19 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
   bool anyClear = false;
   for (int bj = bj0; bj <= bj1; ++bj)
     for (int bi = bi0; bi <= bi1; ++bi) {
-      const BlockPlane& bp = blocks_[std::size_t(bj) * blocksX_ + bi];
       const int i0 = bi * kBlock, j0 = bj * kBlock;
       const int i1 = std::min(i0 + kBlock, grid_.width) - 1, j1 = std::min(j0 + kBlock, grid_.height) - 1;
       const double bx[2] = {grid_.xs[i0], grid_.xs[i1]}, by[2] = {grid_.ys[j0], grid_.ys[j1]};
       bool in = true;
+      for (int k = 0; k < 4 && in; ++k) in = inside(bx[k & 1], by[k >> 1]);
+      if (!in) continue;
+      const BlockPlane& bp = blockPlane(bi, bj);
       double worst = 0;
-      for (int k = 0; k < 4 && in; ++k) {
+      for (int k = 0; k < 4; ++k) {
         const double x = bx[k & 1], y = by[k >> 1];
-        in = inside(x, y);
         worst = std::max(worst, std::fabs(plane.at(x, y) - (bp.z0 + bp.gx * (x - bp.x0) + bp.gy * (y - bp.y0))));
       }
-      if (in && (bp.residual < 0 || worst + bp.residual + 1e-9 <= limit)) {
+      if (bp.residual < 0 || worst + bp.residual + 1e-9 <= limit) {
         clearScratch_[std::size_t(bj - bj0) * nbx + (bi - bi0)] = 1;
         anyClear = true;
       }
@@ -1522,7 +1533,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   evenLattice_ = evenlySpacedCentres(grid_);
   classifyVertices();
   segmentPlanarRegions();
-  buildBlockPlanes();
+  sizeBlockPlanes();
   lap(&stats_.setupSeconds);
 
   const bool ratioMode = opt_.ratio > 0;
