@@ -388,7 +388,7 @@ class Simplifier {
   // Scratch (no allocation per collapse once grown).
   std::vector<uint32_t> ringA_, ringB_, ringC_, ringU_, listScratch_;
   std::vector<std::pair<double, uint32_t>> targets_;
-  std::vector<std::pair<double, double>> refitScratch_;
+  std::vector<double> refitR_, refitL_;  // refitHeights: residual and lambda per fan pixel (grown, never shrunk)
 };
 
 int Simplifier::keptWeight(uint32_t t) const {
@@ -1283,16 +1283,16 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   return true;
 }
 
-// Whether the step dz leaves every pixel (r, l) of a fan within cap,
+// Whether the step dz leaves every pixel (r[i], l[i]) of a fan within cap,
 // |r - dz l| <= cap, with a relative margin that rounding cannot cross: then
 // dz lies inside every pixel's interval [(r - cap) / l, (r + cap) / l] as
 // refitHeights computes them, and its clamp would leave dz as it is (the
 // same result without two divisions per pixel). Pixels with l == 0 do not
 // constrain the step.
-static bool stepWithinCap(const std::vector<std::pair<double, double>>& fan, double dz, double cap) {
-  for (const auto& [r, l] : fan) {
-    const double m = dz * l;
-    if (l != 0 && !(std::fabs(r - m) <= cap - 1e-12 * (std::fabs(r) + cap + std::fabs(m)))) return false;
+static bool stepWithinCap(const double* r, const double* l, std::size_t n, double dz, double cap) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = dz * l[i];
+    if (l[i] != 0 && !(std::fabs(r[i] - m) <= cap - 1e-12 * (std::fabs(r[i]) + cap + std::fabs(m)))) return false;
   }
   return true;
 }
@@ -1308,12 +1308,12 @@ static bool stepWithinCap(const std::vector<std::pair<double, double>>& fan, dou
 // of the fan counts for both triangles.
 void Simplifier::refitHeights(int passes, double growth, double limit) {
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
-  std::vector<std::pair<double, double>>& fan = refitScratch_;  // (residual, lambda) per fan pixel
+  const double* xs = grid_.xs.data();
   for (int pass = 0; pass < passes; ++pass) {
     for (uint32_t v = 0; v < n; ++v) {
       if (!refitsHeightOf(v)) continue;
       double sumLL = 0, sumLR = 0, worst = 0;
-      fan.clear();
+      std::size_t m = 0;  // fan pixels in refitR_, refitL_
       for (uint32_t t : vt_.of(v)) {
         const Tri& tr = mesh_.triangles[t];
         Vec3 q[3], hat[3];
@@ -1326,16 +1326,23 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
         forEachPixelRowInTriangle(grid_, frame_, q[0], q[1], q[2], [&](int row, int colLo, int colHi) {
           const double y = grid_.ys[row];
           const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
+          const std::size_t need = m + std::size_t(colHi - colLo + 1);
+          if (refitR_.size() < need) refitR_.resize(2 * need), refitL_.resize(2 * need);
+          double* R = refitR_.data();
+          double* L = refitL_.data();
+          double ll = sumLL, lr = sumLR, wr = worst;  // the same sums, in registers
+          std::size_t k = m;
           for (int col = colLo; col <= colHi; ++col) {
             const float z = zr[col];
             if (std::isnan(z)) continue;
-            const double x = grid_.xs[col];
+            const double x = xs[col];
             const double l = lambda.at(x, y), r = double(z) - plane.at(x, y);
-            sumLL += l * l;
-            sumLR += l * r;
-            worst = std::max(worst, std::fabs(r));
-            fan.push_back({r, l});
+            ll += l * l;
+            lr += l * r;
+            wr = std::max(wr, std::fabs(r));
+            R[k] = r, L[k] = l, ++k;
           }
+          sumLL = ll, sumLR = lr, worst = wr, m = k;
           return true;
         });
       }
@@ -1347,9 +1354,12 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
       // A fan already beyond `limit` (the error bound's margin) is left as it is.
       if (worst > limit) continue;
       const double cap = std::min(growth * worst, limit);
-      if (!stepWithinCap(fan, dz, cap)) {
+      const double* R = refitR_.data();
+      const double* L = refitL_.data();
+      if (!stepWithinCap(R, L, m, dz, cap)) {
         double lo = -kInf, hi = kInf;
-        for (const auto& [r, l] : fan) {
+        for (std::size_t i = 0; i < m; ++i) {
+          const double r = R[i], l = L[i];
           if (l == 0) continue;  // (l < 0: a centre just outside, taken by the rasteriser's slack)
           const double b1 = (r - cap) / l, b2 = (r + cap) / l;
           lo = std::max(lo, std::min(b1, b2));
