@@ -383,6 +383,15 @@ class Simplifier {
     std::vector<FanTri> tris;
   };
   mutable FanCache fan_;
+  // The largest vertical error any live triangle may have (metres): the
+  // bulk stage's bound once it ran (kInf: not known, e.g. a mesh handed
+  // in); collapses and flips keep every triangle within the stage's bound,
+  // and stages only grow.
+  double meshBound_ = kInf;
+  // In heapStage while its bound >= meshBound_: every live triangle meets
+  // it (and the minimum height), so the plans' unchanged triangles are not
+  // checked again (forEachNewTriangle).
+  bool unchangedWithinBound_ = false;
   uint64_t meshEpoch_ = 1;
 
   // Scratch (no allocation per collapse once grown).
@@ -678,7 +687,12 @@ bool Simplifier::forEachNewTriangle(const Plan& p, F&& f) const {
     }
   }
   const std::size_t end = keptMoves ? fan_.tris.size() : fan_.removedSide;
-  for (std::size_t i = 0; i < end; ++i)
+  // Placed on the removed vertex, the kept one moves there and the removed
+  // side's triangles keep their corners: while every live triangle is known
+  // to meet the stage's bound (unchangedWithinBound_), they cannot refuse
+  // the plan, so only the kept side's are visited.
+  const std::size_t begin = unchangedWithinBound_ && p.pos == mesh_.positions[p.removed] ? fan_.removedSide : 0;
+  for (std::size_t i = begin; i < end; ++i)
     if (!f(p.pos, fan_.tris[i].u, fan_.tris[i].w)) return false;
   return true;
 }
@@ -1113,6 +1127,7 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
   };
   EdgeHeap heap;
   heap.assign(std::move(entries));
+  unchangedWithinBound_ = bound >= meshBound_;
   std::size_t purgeAt = 2 * heap.size() + 4096;
   while (!heap.empty() && !targetReached()) {
     if (heap.size() > purgeAt) {  // mostly stale entries: drop them
@@ -1163,6 +1178,7 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
       if (c < kInf) heap.push({float(c), a, b, version_[a] + version_[b]});
     }
   }
+  unchangedWithinBound_ = false;
 }
 
 // The largest |plane - z| over the valid pixel centres of the closed
@@ -1510,6 +1526,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     if (made && static_cast<int64_t>(coarse.triangles.size()) >= targetTriangles_) {
       mesh_ = std::move(coarse);
       fromGrid_ = false;
+      meshBound_ = po.bound;
       stats_.trianglesAfterPredecimation = static_cast<int64_t>(mesh_.triangles.size());
     } else if (fromGrid_) {  // the heap works on the grid mesh itself
       mesh_ = buildGridMesh(grid_);
