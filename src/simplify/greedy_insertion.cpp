@@ -97,7 +97,8 @@ class GreedyInserter {
     uint32_t pixel = kNone;  // grid index, kNone when no pixel is off the plane
   };
   void scan(uint32_t t);
-  Worst scanRows(const LPoint* p, int stride);
+  template <int Stride>
+  Worst scanRows(const LPoint* p);
   void touch(uint32_t t);
   void link(uint32_t t, uint32_t oldNeighbour, uint32_t newNeighbour);
   void rotateTo(uint32_t t, int k);
@@ -174,8 +175,8 @@ void GreedyInserter::scan(uint32_t t) {
   const LPoint p[3] = {lp(tr.v[0]), lp(tr.v[1]), lp(tr.v[2])};
   const int64_t area2 = orient(p[0], p[1], p[2]);
   Worst worst;
-  if (area2 > 2 * kSampledArea) worst = scanRows(p, kSampleStride);
-  if (!(worst.err > o_.bound - 1e-9)) worst = scanRows(p, 1);
+  if (area2 > 2 * kSampledArea) worst = scanRows<kSampleStride>(p);
+  if (!(worst.err > o_.bound - 1e-9)) worst = scanRows<1>(p);
   if (t >= err_.size()) {
     err_.resize(t + 1, 0);
     cand_.resize(t + 1, kNone);
@@ -188,49 +189,103 @@ void GreedyInserter::scan(uint32_t t) {
   std::push_heap(heap_.begin(), heap_.end());
 }
 
+// One sloped edge a -> b of a counter-clockwise lattice triangle as a
+// column bound of the rows y: inside means ey (X - ax) <= ex (y - ay), so
+// X <= ax + floor(ex (y - ay) / ey) when the edge goes up (ey > 0, the
+// east bound) and X >= ax - floor(ex (y - ay) / -ey) when it goes down (the
+// west bound). The floor division is carried from row to row in exact
+// integer steps (quotient and remainder), without a division per row.
+struct EdgeWalk {
+  int64_t ax = 0, quot = 0, rem = 0, den = 1, quotStep = 0, remStep = 0;
+  bool east = false;
+  EdgeWalk() = default;
+  EdgeWalk(LPoint a, LPoint b, int32_t y, int stride) : ax(a.x), east(b.y > a.y) {
+    const int64_t ex = b.x - a.x;
+    den = east ? b.y - a.y : a.y - b.y;
+    const int64_t r = ex * (y - a.y), step = ex * stride;
+    quot = floorDiv(r, den);
+    rem = r - quot * den;
+    quotStep = floorDiv(step, den);
+    remStep = step - quotStep * den;
+  }
+  int64_t bound() const { return east ? ax + quot : ax - quot; }
+  void next() {
+    quot += quotStep;
+    rem += remStep;
+    if (rem >= den) {
+      rem -= den;
+      ++quot;
+    }
+  }
+};
+
 // The worst valid pixel centre of the closed triangle p on the rows and
-// columns that are multiples of `stride` (1: every pixel centre).
-GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p, int stride) {
+// columns that are multiples of Stride (1: every pixel centre), rows
+// south to north, columns west to east (the first of equal maxima wins).
+// A row of the triangle is bounded by the long edge (lowest to highest
+// vertex) and by the short edge spanning it, the lower one below the
+// middle vertex's row and the upper one from it (on that row both give the
+// middle vertex's column exactly); the third edge's constraint holds on
+// the whole row, so the columns are those of all three (and a horizontal
+// edge never empties a row between the lowest and the highest vertex).
+template <int Stride>
+GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p) {
   Vec3 q[3];
   for (int k = 0; k < 3; ++k) {
     const int col = p[k].x, row = -p[k].y;
     q[k] = {g_.xs[col], g_.ys[row], double(g_.z[g_.index(col, row)])};
   }
   const TrianglePlane plane = planeOf(q[0], q[1], q[2]);
-  const int32_t ymax = std::max({p[0].y, p[1].y, p[2].y});
-  const int32_t ymin = int32_t(ceilDiv(std::min({p[0].y, p[1].y, p[2].y}), stride) * stride);
+  // The corners from the lowest y (southmost) to the highest, and the edge
+  // between two of them as the triangle runs it (counter-clockwise).
+  int lo = 0, hi = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (p[k].y < p[lo].y) lo = k;
+    if (p[k].y > p[hi].y) hi = k;
+  }
+  if (lo == hi) return {};  // a horizontal line: no triangle (the lattice keeps them non-degenerate)
+  const int mid = 3 - lo - hi;
+  auto walk = [&](int u, int v, int32_t y) {  // the edge joining corners u, v, in the triangle's direction
+    return (v == (u + 1) % 3) ? EdgeWalk(p[u], p[v], y, Stride) : EdgeWalk(p[v], p[u], y, Stride);
+  };
+  const int32_t ymin = int32_t(ceilDiv(p[lo].y, Stride) * Stride), ymax = p[hi].y, ymid = p[mid].y;
+  // The upper short edge from the middle row on, unless it is horizontal.
+  const bool upperFromMid = ymid < ymax;
+  EdgeWalk longEdge = walk(lo, hi, ymin);
+  EdgeWalk shortEdge;
+  bool onUpper = upperFromMid && ymin >= ymid;
+  if (onUpper || p[lo].y == ymid) {  // (the lower short edge is horizontal: the upper one from the start)
+    shortEdge = walk(mid, hi, ymin);
+    onUpper = true;
+  } else {
+    shortEdge = walk(lo, mid, ymin);
+  }
   double best = 0;
   uint32_t bestPix = kNone;
   const double* xs = g_.xs.data();
-  for (int32_t y = ymin; y <= ymax; y += stride) {
-    int64_t lo = std::numeric_limits<int32_t>::min(), hi = std::numeric_limits<int32_t>::max();
-    bool empty = false;
-    for (int e = 0; e < 3; ++e) {
-      const LPoint a = p[e], b = p[(e + 1) % 3];
-      const int64_t ex = b.x - a.x, ey = b.y - a.y, r = ex * (y - a.y);
-      // Inside the counter-clockwise edge a -> b: ey (X - ax) <= ex (y - ay).
-      if (ey == 0) {
-        if (r < 0) empty = true;
-      } else if (ey > 0) {
-        hi = std::min(hi, a.x + floorDiv(r, ey));
-      } else {
-        lo = std::max(lo, a.x + ceilDiv(r, ey));
-      }
+  for (int32_t y = ymin; y <= ymax; y += Stride) {
+    if (!onUpper && upperFromMid && y >= ymid) {
+      shortEdge = walk(mid, hi, y);
+      onUpper = true;
     }
-    if (empty || lo > hi) continue;
+    const int64_t b1 = longEdge.bound(), b2 = shortEdge.bound();
+    const int64_t west = longEdge.east ? b2 : b1, east = longEdge.east ? b1 : b2;
+    longEdge.next();
+    shortEdge.next();
+    if (west > east) continue;
     const int row = -y;
-    const int c0 = int(ceilDiv(std::max<int64_t>(lo, 0), stride) * stride), c1 = int(std::min<int64_t>(hi, w_ - 1));
+    const int c0 = int(ceilDiv(std::max<int64_t>(west, 0), Stride) * Stride), c1 = int(std::min<int64_t>(east, w_ - 1));
     if (c0 > c1) continue;
     const float* zr = g_.z.data() + std::size_t(row) * w_;
     const double base = plane.z + plane.gy * (g_.ys[row] - plane.y) - plane.gx * plane.x;
     double rowBest = 0;
-    for (int c = c0; c <= c1; c += stride) {
+    for (int c = c0; c <= c1; c += Stride) {
       const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
       rowBest = d > rowBest ? d : rowBest;
     }
-    stats_.pixelVisits += (c1 - c0) / stride + 1;
+    stats_.pixelVisits += (c1 - c0) / Stride + 1;
     if (rowBest > best) {
-      for (int c = c0; c <= c1; c += stride)
+      for (int c = c0; c <= c1; c += Stride)
         if (std::fabs(base + plane.gx * xs[c] - double(zr[c])) == rowBest) {
           best = rowBest;
           bestPix = uint32_t(std::size_t(row) * w_ + c);
