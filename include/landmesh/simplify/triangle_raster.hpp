@@ -81,34 +81,37 @@ inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
 // Index searches on a window's centres, started from the regular spacing's
 // guess and corrected by walking (exact for any increasing xs / decreasing
 // ys, whatever the guess; one step at most where the last block is clipped).
+// The guess is the truncated index (the floor of a positive one), which
+// costs one conversion instead of an inlined ceil or floor; the walk then
+// takes at most one step more.
 inline int firstColumnAtLeast(const HeightGrid& g, const GridFrame& f, double x) {  // first col with xs[col] >= x
   const int w = g.width;
-  const double guess = std::ceil((x - f.x0) * f.invDx);
-  int c = guess <= 0 ? 0 : guess >= w ? w : int(guess);
+  const double u = (x - f.x0) * f.invDx;
+  int c = u > 0 ? (u < w ? int(u) : w) : 0;
   while (c > 0 && g.xs[c - 1] >= x) --c;
   while (c < w && g.xs[c] < x) ++c;
   return c;
 }
 inline int lastColumnAtMost(const HeightGrid& g, const GridFrame& f, double x) {  // last col with xs[col] <= x
   const int w = g.width;
-  const double guess = std::floor((x - f.x0) * f.invDx);
-  int c = guess < -1 ? -1 : guess >= w - 1 ? w - 1 : int(guess);
+  const double u = (x - f.x0) * f.invDx;
+  int c = u >= 0 ? (u < w - 1 ? int(u) : w - 1) : -1;
   while (c < w - 1 && g.xs[c + 1] <= x) ++c;
   while (c >= 0 && g.xs[c] > x) --c;
   return c;
 }
 inline int firstRowAtMost(const HeightGrid& g, const GridFrame& f, double y) {  // first row with ys[row] <= y
   const int h = g.height;
-  const double guess = std::ceil((f.y0 - y) * f.invDy);
-  int r = guess <= 0 ? 0 : guess >= h ? h : int(guess);
+  const double u = (f.y0 - y) * f.invDy;
+  int r = u > 0 ? (u < h ? int(u) : h) : 0;
   while (r > 0 && g.ys[r - 1] <= y) --r;
   while (r < h && g.ys[r] > y) ++r;
   return r;
 }
 inline int lastRowAtLeast(const HeightGrid& g, const GridFrame& f, double y) {  // last row with ys[row] >= y
   const int h = g.height;
-  const double guess = std::floor((f.y0 - y) * f.invDy);
-  int r = guess < -1 ? -1 : guess >= h - 1 ? h - 1 : int(guess);
+  const double u = (f.y0 - y) * f.invDy;
+  int r = u >= 0 ? (u < h - 1 ? int(u) : h - 1) : -1;
   while (r < h - 1 && g.ys[r + 1] >= y) ++r;
   while (r >= 0 && g.ys[r] < y) --r;
   return r;
