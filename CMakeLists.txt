@@ -8,6 +8,13 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# No fused multiply-add contraction, whatever -march a user builds with: the
+# simplifier's vector row kernels and their scalar twins must round alike
+# (include/landmesh/simplify/triangle_raster.hpp), and the tiles stay the
+# same bytes on every x86-64 machine.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+endif()
 
 option(LANDMESH_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(LANDMESH_BUILD_BENCH "Build the benchmarks (needs libmeshoptimizer-dev)" ${PROJECT_IS_TOP_LEVEL})

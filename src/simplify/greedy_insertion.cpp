@@ -279,9 +279,13 @@ GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p) {
     const float* zr = g_.z.data() + std::size_t(row) * w_;
     const double base = plane.z + plane.gy * (g_.ys[row] - plane.y) - plane.gx * plane.x;
     double rowBest = 0;
-    for (int c = c0; c <= c1; c += Stride) {
-      const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
-      rowBest = d > rowBest ? d : rowBest;
+    if constexpr (Stride == 1) {
+      rowBest = rowMaxDeviation(xs, zr, c0, c1, base, plane.gx);
+    } else {
+      for (int c = c0; c <= c1; c += Stride) {
+        const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
+        rowBest = d > rowBest ? d : rowBest;
+      }
     }
     stats_.pixelVisits += (c1 - c0) / Stride + 1;
     if (rowBest > best) {

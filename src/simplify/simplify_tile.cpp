@@ -823,11 +823,7 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
   auto spanOk = [&](int row, int colLo, int colHi) {
     const double y = grid_.ys[row];
     const float* zr = z + std::size_t(row) * w;
-    double worst = 0;
-    for (int col = colLo; col <= colHi; ++col) {
-      const double d = std::fabs(plane.at(xs[col], y) - zr[col]);
-      worst = d > worst ? d : worst;
-    }
+    const double worst = rowMaxPlaneDeviation(xs, zr, colLo, colHi, plane.x, plane.z, plane.gx, plane.gy * (y - plane.y));
     stats_.pixelChecks += colHi - colLo + 1;
     if (worst <= limit) return true;
     for (int col = colLo; col <= colHi; ++col)
@@ -1189,10 +1185,9 @@ bool Simplifier::errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double lim
   const bool ok = forEachPixelRowInTriangle(grid_, frame_, a, b, c, [&](int row, int colLo, int colHi) {
     const double y = grid_.ys[row];
     const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
-    for (int col = colLo; col <= colHi; ++col) {
-      const double d = std::fabs(plane.at(grid_.xs[col], y) - zr[col]);
-      worst = d > worst ? d : worst;
-    }
+    const double d = rowMaxPlaneDeviation(grid_.xs.data(), zr, colLo, colHi, plane.x, plane.z, plane.gx,
+                                          plane.gy * (y - plane.y));
+    worst = d > worst ? d : worst;
     stats_.pixelChecks += colHi - colLo + 1;
     return worst <= limit;
   });

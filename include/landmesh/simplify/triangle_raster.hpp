@@ -8,6 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
@@ -59,6 +62,73 @@ struct TrianglePlane {
   double x = 0, y = 0, z = 0, gx = 0, gy = 0;
   double at(double px, double py) const { return z + gx * (px - x) + gy * (py - y); }
 };
+
+// Row kernels: the largest |surface - z[c]| over the columns c0..c1 of one
+// row (0 when none is valid: NaN heights, nodata, never count), every pixel
+// evaluated with the same operations in the same order as the scalar
+// expression in the comment, two at a time where SSE2 is there (the largest
+// of exactly the same numbers: the same result bit for bit). The build turns
+// floating-point contraction off (CMakeLists.txt), so that no compiler may
+// fuse the scalar expression into an FMA the vector one does not have.
+namespace raster_detail {
+#if defined(__SSE2__)
+inline __m128d twoHeights(const float* z) {  // z[0], z[1] as doubles
+  return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(z))));
+}
+inline double largerLane(__m128d m) {
+  const double lo = _mm_cvtsd_f64(m), hi = _mm_cvtsd_f64(_mm_unpackhi_pd(m, m));
+  return hi > lo ? hi : lo;
+}
+inline __m128d absMask() { return _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL)); }
+#endif
+}  // namespace raster_detail
+
+// |(base + gx * xs[c]) - z[c]|
+inline double rowMaxDeviation(const double* xs, const float* z, int c0, int c1, double base, double gx) {
+  double worst = 0;
+  int c = c0;
+#if defined(__SSE2__)
+  if (c1 - c0 >= 3) {
+    const __m128d vb = _mm_set1_pd(base), vg = _mm_set1_pd(gx), mask = raster_detail::absMask();
+    __m128d m = _mm_setzero_pd();
+    for (; c < c1; c += 2) {
+      const __m128d d = _mm_sub_pd(_mm_add_pd(vb, _mm_mul_pd(vg, _mm_loadu_pd(xs + c))), raster_detail::twoHeights(z + c));
+      m = _mm_max_pd(_mm_and_pd(d, mask), m);  // a NaN lane keeps m
+    }
+    worst = raster_detail::largerLane(m);
+  }
+#endif
+  for (; c <= c1; ++c) {
+    const double d = std::fabs(base + gx * xs[c] - double(z[c]));
+    worst = d > worst ? d : worst;
+  }
+  return worst;
+}
+
+// |((pz + gx * (xs[c] - px)) + gyTerm) - z[c]|, gyTerm = gy * (y - py):
+// TrianglePlane::at on the row y.
+inline double rowMaxPlaneDeviation(const double* xs, const float* z, int c0, int c1, double px, double pz, double gx,
+                                   double gyTerm) {
+  double worst = 0;
+  int c = c0;
+#if defined(__SSE2__)
+  if (c1 - c0 >= 3) {
+    const __m128d vpx = _mm_set1_pd(px), vpz = _mm_set1_pd(pz), vg = _mm_set1_pd(gx), vt = _mm_set1_pd(gyTerm);
+    const __m128d mask = raster_detail::absMask();
+    __m128d m = _mm_setzero_pd();
+    for (; c < c1; c += 2) {
+      const __m128d s = _mm_add_pd(_mm_add_pd(vpz, _mm_mul_pd(vg, _mm_sub_pd(_mm_loadu_pd(xs + c), vpx))), vt);
+      m = _mm_max_pd(_mm_and_pd(_mm_sub_pd(s, raster_detail::twoHeights(z + c)), mask), m);
+    }
+    worst = raster_detail::largerLane(m);
+  }
+#endif
+  for (; c <= c1; ++c) {
+    const double d = std::fabs(pz + gx * (xs[c] - px) + gyTerm - double(z[c]));
+    worst = d > worst ? d : worst;
+  }
+  return worst;
+}
 
 inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double d = orient2d(a, b, c);
