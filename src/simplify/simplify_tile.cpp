@@ -40,8 +40,11 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <ctime>
 #include <limits>
+#include <memory>
+#include <new>
 #include <span>
 #include <vector>
 
@@ -169,71 +172,105 @@ struct HeapEntry {
   float cost;
   uint32_t a, b;  // the edge, a < b
   uint32_t stamp;
-  // Pop order: cheapest first, ties by edge (deterministic).
-  bool before(const HeapEntry& o) const {
-    if (cost != o.cost) return cost < o.cost;
-    if (a != o.a) return a < o.a;
-    return b < o.b;
+  // Pop order: cheapest first, ties by edge (deterministic), as one
+  // 128-bit integer (compared without branches): the cost's bits mapped so
+  // that integer order is float order (negative floats reversed; -0 taken as
+  // +0, which float comparison holds equal), then a, then b. (Costs are
+  // never NaN: only finite ones are pushed.)
+  unsigned __int128 key() const {
+    uint32_t u;
+    const float c = cost + 0.0f;  // -0 -> +0
+    std::memcpy(&u, &c, sizeof u);
+    u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+    return (unsigned __int128)((uint64_t(u) << 32) | a) << 32 | b;
   }
+  bool before(const HeapEntry& o) const { return key() < o.key(); }
 };
 
-// A 4-ary min-heap of HeapEntry (half the depth of a binary heap, and the
-// four children of a node share a cache line or two: the sift-down is what
-// the heap stage waits on).
+// A 4-ary min-heap of HeapEntry (half the depth of a binary heap). Node i's
+// children are 4i + 1 .. 4i + 4; stored three places on in a 64-byte
+// aligned buffer, the four children of a node fill one cache line exactly
+// (the sift-down is what the heap stage waits on), and the smallest of
+// them is found without branches.
+static_assert(sizeof(HeapEntry) == 16, "four children per 64-byte line");
 class EdgeHeap {
  public:
-  bool empty() const { return v_.empty(); }
-  std::size_t size() const { return v_.size(); }
-  const HeapEntry& top() const { return v_.front(); }
+  bool empty() const { return n_ == 0; }
+  std::size_t size() const { return n_; }
+  const HeapEntry& top() const { return at(0); }
   void push(const HeapEntry& e) {
-    std::size_t i = v_.size();
-    v_.push_back(e);
+    reserve(n_ + 1);
+    std::size_t i = n_++;
+    const unsigned __int128 eKey = e.key();
     while (i > 0) {
       const std::size_t parent = (i - 1) / 4;
-      if (!e.before(v_[parent])) break;
-      v_[i] = v_[parent];
+      if (!(eKey < at(parent).key())) break;
+      at(i) = at(parent);
       i = parent;
     }
-    v_[i] = e;
+    at(i) = e;
   }
   void pop() {
-    const HeapEntry last = v_.back();
-    v_.pop_back();
-    if (!v_.empty()) siftDown(0, last);
+    const HeapEntry last = at(--n_);
+    if (n_ > 0) siftDown(0, last);
   }
   // Replaces the contents by `entries` (heapified in O(n)).
   void assign(std::vector<HeapEntry>&& entries) {
-    v_ = std::move(entries);
-    if (v_.size() < 2) return;
-    for (std::size_t i = (v_.size() - 2) / 4 + 1; i-- > 0;) siftDown(i, v_[i]);
+    n_ = 0;
+    reserve(entries.size());
+    std::copy(entries.begin(), entries.end(), buf_.get() + kOffset);
+    n_ = entries.size();
+    entries = {};
+    if (n_ < 2) return;
+    for (std::size_t i = (n_ - 2) / 4 + 1; i-- > 0;) siftDown(i, at(i));
   }
   // Drops the entries for which stale(e) holds.
   template <class Stale>
   void purge(Stale&& stale) {
     std::vector<HeapEntry> kept;
-    kept.reserve(v_.size() / 2);
-    for (const HeapEntry& e : v_)
-      if (!stale(e)) kept.push_back(e);
+    kept.reserve(n_ / 2);
+    for (std::size_t i = 0; i < n_; ++i)
+      if (!stale(at(i))) kept.push_back(at(i));
     assign(std::move(kept));
   }
 
  private:
+  static constexpr std::size_t kOffset = 3;  // children of i at 4 (i + 1) + 0..3 in the buffer
+  struct Free {
+    void operator()(HeapEntry* p) const { ::operator delete[](p, std::align_val_t(64)); }
+  };
+  HeapEntry& at(std::size_t i) { return buf_.get()[i + kOffset]; }
+  const HeapEntry& at(std::size_t i) const { return buf_.get()[i + kOffset]; }
+  void reserve(std::size_t n) {
+    if (n + kOffset <= cap_) return;
+    const std::size_t cap = std::max<std::size_t>(2 * cap_, n + kOffset + 64);
+    std::unique_ptr<HeapEntry[], Free> b(static_cast<HeapEntry*>(::operator new[](cap * sizeof(HeapEntry), std::align_val_t(64))));
+    if (n_ > 0) std::copy(buf_.get() + kOffset, buf_.get() + kOffset + n_, b.get() + kOffset);
+    buf_ = std::move(b);
+    cap_ = cap;
+  }
   void siftDown(std::size_t i, const HeapEntry e) {
-    const std::size_t n = v_.size();
+    const unsigned __int128 eKey = e.key();
     for (;;) {
       const std::size_t c0 = 4 * i + 1;
-      if (c0 >= n) break;
+      if (c0 >= n_) break;
       std::size_t best = c0;
-      const std::size_t cEnd = std::min(c0 + 4, n);
-      for (std::size_t c = c0 + 1; c < cEnd; ++c)
-        if (v_[c].before(v_[best])) best = c;
-      if (!v_[best].before(e)) break;
-      v_[i] = v_[best];
+      unsigned __int128 bestKey = at(c0).key();
+      const std::size_t cEnd = std::min(c0 + 4, n_);
+      for (std::size_t c = c0 + 1; c < cEnd; ++c) {
+        const unsigned __int128 k = at(c).key();
+        const bool less = k < bestKey;
+        best = less ? c : best;
+        bestKey = less ? k : bestKey;
+      }
+      if (!(bestKey < eKey)) break;
+      at(i) = at(best);
       i = best;
     }
-    v_[i] = e;
+    at(i) = e;
   }
-  std::vector<HeapEntry> v_;
+  std::unique_ptr<HeapEntry[], Free> buf_;
+  std::size_t n_ = 0, cap_ = 0;
 };
 
 class Simplifier {
