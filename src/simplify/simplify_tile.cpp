@@ -254,6 +254,8 @@ class EdgeHeap {
     for (;;) {
       const std::size_t c0 = 4 * i + 1;
       if (c0 >= n_) break;
+      if (4 * c0 + 1 < n_)  // the grandchildren's four lines, while the children are compared
+        for (std::size_t k = 0; k < 4; ++k) __builtin_prefetch(buf_.get() + kOffset + 4 * (c0 + k) + 1);
       std::size_t best = c0;
       unsigned __int128 bestKey = at(c0).key();
       const std::size_t cEnd = std::min(c0 + 4, n_);
