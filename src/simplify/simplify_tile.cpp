@@ -437,6 +437,15 @@ class Simplifier {
   std::vector<uint32_t> ringA_, ringB_, ringC_, ringU_, listScratch_;
   std::vector<std::pair<double, uint32_t>> targets_;
   std::vector<double> refitR_, refitL_;  // refitHeights: residual and lambda per fan pixel (grown, never shrunk)
+  // refitHeights: each triangle's pixel rows (row, first and last column),
+  // rasterised once for its three corners and every pass (the refit moves
+  // heights only, never x or y).
+  struct PixelSpan {
+    int row, colLo, colHi;
+  };
+  std::vector<uint32_t> spanStart_;  // per triangle: its first entry in spans_, kNone before its first use
+  std::vector<uint32_t> spanEnd_;
+  std::vector<PixelSpan> spans_;
 };
 
 int Simplifier::keptWeight(uint32_t t) const {
@@ -1359,6 +1368,9 @@ static bool stepWithinCap(const double* r, const double* l, std::size_t n, doubl
 void Simplifier::refitHeights(int passes, double growth, double limit) {
   const uint32_t n = static_cast<uint32_t>(mesh_.positions.size());
   const double* xs = grid_.xs.data();
+  spanStart_.assign(mesh_.triangles.size(), kNone);
+  spanEnd_.assign(mesh_.triangles.size(), 0);
+  spans_.clear();
   for (int pass = 0; pass < passes; ++pass) {
     for (uint32_t v = 0; v < n; ++v) {
       if (!refitsHeightOf(v)) continue;
@@ -1373,7 +1385,16 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
         }
         const TrianglePlane plane = planeOf(q[0], q[1], q[2]);
         const TrianglePlane lambda = planeOf(hat[0], hat[1], hat[2]);
-        forEachPixelRowInTriangle(grid_, frame_, q[0], q[1], q[2], [&](int row, int colLo, int colHi) {
+        if (spanStart_[t] == kNone) {
+          spanStart_[t] = uint32_t(spans_.size());
+          forEachPixelRowInTriangle(grid_, frame_, q[0], q[1], q[2], [&](int row, int colLo, int colHi) {
+            spans_.push_back({row, colLo, colHi});
+            return true;
+          });
+          spanEnd_[t] = uint32_t(spans_.size());
+        }
+        for (uint32_t sp = spanStart_[t]; sp < spanEnd_[t]; ++sp) {
+          const int row = spans_[sp].row, colLo = spans_[sp].colLo, colHi = spans_[sp].colHi;
           const double y = grid_.ys[row];
           const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
           const std::size_t need = m + std::size_t(colHi - colLo + 1);
@@ -1393,8 +1414,7 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
             R[k] = r, L[k] = l, ++k;
           }
           sumLL = ll, sumLR = lr, worst = wr, m = k;
-          return true;
-        });
+        }
       }
       if (!(sumLL > 1e-12)) continue;
       double dz = sumLR / sumLL;
