@@ -486,9 +486,9 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
     }
     insert(top.tri, pixel);
   }
-  stats_.maxError = 0;
-  for (const Entry& e : heap_)
-    if (e.stamp == stamp_[e.tri]) stats_.maxError = std::max(stats_.maxError, e.err);
+  // The insertions stopped at a live entry on top (the largest of all) or
+  // at an empty queue.
+  stats_.maxError = heap_.empty() ? 0.0 : heap_.front().err;
 
   // Output: the used grid vertices in grid order.
   std::vector<uint32_t> gridVertexOfPix(g_.z.size(), kNone);

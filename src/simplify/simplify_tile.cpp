@@ -43,13 +43,12 @@
 #include <cstring>
 #include <ctime>
 #include <limits>
-#include <memory>
-#include <new>
 #include <span>
 #include <vector>
 
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/greedy_insertion.hpp"
+#include "landmesh/simplify/quad_heap.hpp"
 #include "landmesh/simplify/quadric.hpp"
 #include "landmesh/simplify/rtin_predecimate.hpp"
 #include "landmesh/simplify/triangle_raster.hpp"
@@ -187,93 +186,7 @@ struct HeapEntry {
   bool before(const HeapEntry& o) const { return key() < o.key(); }
 };
 
-// A 4-ary min-heap of HeapEntry (half the depth of a binary heap). Node i's
-// children are 4i + 1 .. 4i + 4; stored three places on in a 64-byte
-// aligned buffer, the four children of a node fill one cache line exactly
-// (the sift-down is what the heap stage waits on), and the smallest of
-// them is found without branches.
-static_assert(sizeof(HeapEntry) == 16, "four children per 64-byte line");
-class EdgeHeap {
- public:
-  bool empty() const { return n_ == 0; }
-  std::size_t size() const { return n_; }
-  const HeapEntry& top() const { return at(0); }
-  void push(const HeapEntry& e) {
-    reserve(n_ + 1);
-    std::size_t i = n_++;
-    const unsigned __int128 eKey = e.key();
-    while (i > 0) {
-      const std::size_t parent = (i - 1) / 4;
-      if (!(eKey < at(parent).key())) break;
-      at(i) = at(parent);
-      i = parent;
-    }
-    at(i) = e;
-  }
-  void pop() {
-    const HeapEntry last = at(--n_);
-    if (n_ > 0) siftDown(0, last);
-  }
-  // Replaces the contents by `entries` (heapified in O(n)).
-  void assign(std::vector<HeapEntry>&& entries) {
-    n_ = 0;
-    reserve(entries.size());
-    std::copy(entries.begin(), entries.end(), buf_.get() + kOffset);
-    n_ = entries.size();
-    entries = {};
-    if (n_ < 2) return;
-    for (std::size_t i = (n_ - 2) / 4 + 1; i-- > 0;) siftDown(i, at(i));
-  }
-  // Drops the entries for which stale(e) holds.
-  template <class Stale>
-  void purge(Stale&& stale) {
-    std::vector<HeapEntry> kept;
-    kept.reserve(n_ / 2);
-    for (std::size_t i = 0; i < n_; ++i)
-      if (!stale(at(i))) kept.push_back(at(i));
-    assign(std::move(kept));
-  }
-
- private:
-  static constexpr std::size_t kOffset = 3;  // children of i at 4 (i + 1) + 0..3 in the buffer
-  struct Free {
-    void operator()(HeapEntry* p) const { ::operator delete[](p, std::align_val_t(64)); }
-  };
-  HeapEntry& at(std::size_t i) { return buf_.get()[i + kOffset]; }
-  const HeapEntry& at(std::size_t i) const { return buf_.get()[i + kOffset]; }
-  void reserve(std::size_t n) {
-    if (n + kOffset <= cap_) return;
-    const std::size_t cap = std::max<std::size_t>(2 * cap_, n + kOffset + 64);
-    std::unique_ptr<HeapEntry[], Free> b(static_cast<HeapEntry*>(::operator new[](cap * sizeof(HeapEntry), std::align_val_t(64))));
-    if (n_ > 0) std::copy(buf_.get() + kOffset, buf_.get() + kOffset + n_, b.get() + kOffset);
-    buf_ = std::move(b);
-    cap_ = cap;
-  }
-  void siftDown(std::size_t i, const HeapEntry e) {
-    const unsigned __int128 eKey = e.key();
-    for (;;) {
-      const std::size_t c0 = 4 * i + 1;
-      if (c0 >= n_) break;
-      if (4 * c0 + 1 < n_)  // the grandchildren's four lines, while the children are compared
-        for (std::size_t k = 0; k < 4; ++k) __builtin_prefetch(buf_.get() + kOffset + 4 * (c0 + k) + 1);
-      std::size_t best = c0;
-      unsigned __int128 bestKey = at(c0).key();
-      const std::size_t cEnd = std::min(c0 + 4, n_);
-      for (std::size_t c = c0 + 1; c < cEnd; ++c) {
-        const unsigned __int128 k = at(c).key();
-        const bool less = k < bestKey;
-        best = less ? c : best;
-        bestKey = less ? k : bestKey;
-      }
-      if (!(bestKey < eKey)) break;
-      at(i) = at(best);
-      i = best;
-    }
-    at(i) = e;
-  }
-  std::unique_ptr<HeapEntry[], Free> buf_;
-  std::size_t n_ = 0, cap_ = 0;
-};
+using EdgeHeap = QuadHeap<HeapEntry>;
 
 class Simplifier {
  public:
