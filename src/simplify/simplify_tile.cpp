@@ -1644,11 +1644,8 @@ VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid,
       const double y = grid.ys[row];
       const float* zr = grid.z.data() + grid.index(0, row);
       double* br = best.data() + grid.index(0, row);
-      for (int col = std::max(colLo, cols[0]); col <= std::min(colHi, cols[1]); ++col) {
-        if (std::isnan(zr[col])) continue;
-        const double d = std::fabs(plane.at(grid.xs[col], y) - zr[col]);
-        br[col] = std::min(br[col], d);
-      }
+      rowMinPlaneDeviation(grid.xs.data(), zr, std::max(colLo, cols[0]), std::min(colHi, cols[1]), plane.x, plane.z,
+                           plane.gx, plane.gy * (y - plane.y), br);
       return true;
     });
   }

@@ -130,6 +130,30 @@ inline double rowMaxPlaneDeviation(const double* xs, const float* z, int c0, int
   return worst;
 }
 
+// best[c] = min(best[c], |((pz + gx * (xs[c] - px)) + gyTerm) - z[c]|) over
+// c = c0..c1, NaN heights leaving best[c] as it is (the per-pixel error of
+// measureVerticalError, the smallest over the triangles covering a pixel).
+inline void rowMinPlaneDeviation(const double* xs, const float* z, int c0, int c1, double px, double pz, double gx,
+                                 double gyTerm, double* best) {
+  int c = c0;
+#if defined(__SSE2__)
+  if (c1 - c0 >= 3) {
+    const __m128d vpx = _mm_set1_pd(px), vpz = _mm_set1_pd(pz), vg = _mm_set1_pd(gx), vt = _mm_set1_pd(gyTerm);
+    const __m128d mask = raster_detail::absMask();
+    for (; c < c1; c += 2) {
+      const __m128d s = _mm_add_pd(_mm_add_pd(vpz, _mm_mul_pd(vg, _mm_sub_pd(_mm_loadu_pd(xs + c), vpx))), vt);
+      const __m128d d = _mm_and_pd(_mm_sub_pd(s, raster_detail::twoHeights(z + c)), mask);
+      _mm_storeu_pd(best + c, _mm_min_pd(d, _mm_loadu_pd(best + c)));  // (d < best ? d : best; a NaN d keeps best)
+    }
+  }
+#endif
+  for (; c <= c1; ++c) {
+    if (std::isnan(z[c])) continue;
+    const double d = std::fabs(pz + gx * (xs[c] - px) + gyTerm - double(z[c]));
+    best[c] = std::min(best[c], d);
+  }
+}
+
 inline TrianglePlane planeOf(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double d = orient2d(a, b, c);
   TrianglePlane p{a.x, a.y, a.z, 0, 0};
