@@ -288,7 +288,7 @@ GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p) {
       }
     }
     stats_.pixelVisits += (c1 - c0) / Stride + 1;
-    if (rowBest > best) {
+    if (rowBest > best) {  // its first pixel (rowMaxDeviation's per-pixel value bit for bit: one matches)
       for (int c = c0; c <= c1; c += Stride)
         if (std::fabs(base + plane.gx * xs[c] - double(zr[c])) == rowBest) {
           best = rowBest;

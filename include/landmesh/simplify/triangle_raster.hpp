@@ -80,6 +80,10 @@ inline double largerLane(__m128d m) {
   return hi > lo ? hi : lo;
 }
 inline __m128d absMask() { return _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL)); }
+// TrianglePlane::at at the centres x (two lanes): (pz + gx (x - px)) + gyTerm.
+inline __m128d planeAt(__m128d x, __m128d px, __m128d pz, __m128d gx, __m128d gyTerm) {
+  return _mm_add_pd(_mm_add_pd(pz, _mm_mul_pd(gx, _mm_sub_pd(x, px))), gyTerm);
+}
 #endif
 }  // namespace raster_detail
 
@@ -117,7 +121,7 @@ inline double rowMaxPlaneDeviation(const double* xs, const float* z, int c0, int
     const __m128d mask = raster_detail::absMask();
     __m128d m = _mm_setzero_pd();
     for (; c < c1; c += 2) {
-      const __m128d s = _mm_add_pd(_mm_add_pd(vpz, _mm_mul_pd(vg, _mm_sub_pd(_mm_loadu_pd(xs + c), vpx))), vt);
+      const __m128d s = raster_detail::planeAt(_mm_loadu_pd(xs + c), vpx, vpz, vg, vt);
       m = _mm_max_pd(_mm_and_pd(_mm_sub_pd(s, raster_detail::twoHeights(z + c)), mask), m);
     }
     worst = raster_detail::largerLane(m);
@@ -141,7 +145,7 @@ inline void rowMinPlaneDeviation(const double* xs, const float* z, int c0, int c
     const __m128d vpx = _mm_set1_pd(px), vpz = _mm_set1_pd(pz), vg = _mm_set1_pd(gx), vt = _mm_set1_pd(gyTerm);
     const __m128d mask = raster_detail::absMask();
     for (; c < c1; c += 2) {
-      const __m128d s = _mm_add_pd(_mm_add_pd(vpz, _mm_mul_pd(vg, _mm_sub_pd(_mm_loadu_pd(xs + c), vpx))), vt);
+      const __m128d s = raster_detail::planeAt(_mm_loadu_pd(xs + c), vpx, vpz, vg, vt);
       const __m128d d = _mm_and_pd(_mm_sub_pd(s, raster_detail::twoHeights(z + c)), mask);
       _mm_storeu_pd(best + c, _mm_min_pd(d, _mm_loadu_pd(best + c)));  // (d < best ? d : best; a NaN d keeps best)
     }
