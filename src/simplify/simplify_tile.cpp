@@ -183,7 +183,6 @@ struct HeapEntry {
     u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
     return (unsigned __int128)((uint64_t(u) << 32) | a) << 32 | b;
   }
-  bool before(const HeapEntry& o) const { return key() < o.key(); }
 };
 
 using EdgeHeap = QuadHeap<HeapEntry>;
@@ -784,7 +783,7 @@ bool Simplifier::triangleWithin(const Vec3& a, const Vec3& b, const Vec3& c, dou
   auto spanOk = [&](int row, int colLo, int colHi) {
     const double y = grid_.ys[row];
     const float* zr = z + std::size_t(row) * w;
-    const double worst = rowMaxPlaneDeviation(xs, zr, colLo, colHi, plane.x, plane.z, plane.gx, plane.gy * (y - plane.y));
+    const double worst = rowMaxPlaneDeviation(xs, zr, colLo, colHi, plane, y);
     stats_.pixelChecks += colHi - colLo + 1;
     if (worst <= limit) return true;
     for (int col = colLo; col <= colHi; ++col)
@@ -1146,8 +1145,7 @@ bool Simplifier::errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double lim
   const bool ok = forEachPixelRowInTriangle(grid_, frame_, a, b, c, [&](int row, int colLo, int colHi) {
     const double y = grid_.ys[row];
     const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
-    const double d = rowMaxPlaneDeviation(grid_.xs.data(), zr, colLo, colHi, plane.x, plane.z, plane.gx,
-                                          plane.gy * (y - plane.y));
+    const double d = rowMaxPlaneDeviation(grid_.xs.data(), zr, colLo, colHi, plane, y);
     worst = d > worst ? d : worst;
     stats_.pixelChecks += colHi - colLo + 1;
     return worst <= limit;
@@ -1644,8 +1642,7 @@ VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid,
       const double y = grid.ys[row];
       const float* zr = grid.z.data() + grid.index(0, row);
       double* br = best.data() + grid.index(0, row);
-      rowMinPlaneDeviation(grid.xs.data(), zr, std::max(colLo, cols[0]), std::min(colHi, cols[1]), plane.x, plane.z,
-                           plane.gx, plane.gy * (y - plane.y), br);
+      rowMinPlaneDeviation(grid.xs.data(), zr, std::max(colLo, cols[0]), std::min(colHi, cols[1]), plane, y, br);
       return true;
     });
   }

@@ -28,7 +28,8 @@ uint64_t bitsOf(double d) {
 struct Row {
   std::vector<double> xs;
   std::vector<float> z;
-  double px, pz, gx, gyTerm, base;
+  TrianglePlane plane;
+  double y, base;
 };
 
 Row randomRow(std::mt19937_64& rng, int n, double nanShare) {
@@ -40,11 +41,9 @@ Row randomRow(std::mt19937_64& rng, int n, double nanShare) {
     r.xs.push_back(x0 + 0.2 * i + 1e-9 * u(rng));
     r.z.push_back(share(rng) < nanShare ? std::numeric_limits<float>::quiet_NaN() : float(40 + 5 * u(rng)));
   }
-  r.px = x0 + 3 * u(rng);
-  r.pz = 40 + 2 * u(rng);
-  r.gx = 0.7 * u(rng);
-  r.gyTerm = 0.9 * u(rng);
-  r.base = r.pz + r.gyTerm - r.gx * r.px;
+  r.plane = {x0 + 3 * u(rng), 200 + 9 * u(rng), 40 + 2 * u(rng), 0.7 * u(rng), 0.9 * u(rng)};
+  r.y = 200 + 9 * u(rng);
+  r.base = r.plane.z + r.plane.gy * (r.y - r.plane.y) - r.plane.gx * r.plane.x;  // greedy insertion's row form
   return r;
 }
 
@@ -61,18 +60,17 @@ TEST(RowKernels, MatchTheirScalarDefinitionsBitForBit) {
     std::vector<double> best(n), bestScalar(n);
     for (int c = 0; c < n; ++c) best[c] = bestScalar[c] = (c % 4 == 0) ? INFINITY : 0.05 * c;
     for (int c = c0; c <= c1; ++c) {
-      const double d1 = std::fabs(r.base + r.gx * r.xs[c] - double(r.z[c]));
+      const double d1 = std::fabs(r.base + r.plane.gx * r.xs[c] - double(r.z[c]));
       maxDev = d1 > maxDev ? d1 : maxDev;
-      const double d2 = std::fabs(r.pz + r.gx * (r.xs[c] - r.px) + r.gyTerm - double(r.z[c]));
+      const double d2 = std::fabs(r.plane.at(r.xs[c], r.y) - double(r.z[c]));
       maxPlane = d2 > maxPlane ? d2 : maxPlane;
       if (!std::isnan(r.z[c])) bestScalar[c] = std::min(bestScalar[c], d2);
     }
-    EXPECT_EQ(bitsOf(rowMaxDeviation(r.xs.data(), r.z.data(), c0, c1, r.base, r.gx)), bitsOf(maxDev))
+    EXPECT_EQ(bitsOf(rowMaxDeviation(r.xs.data(), r.z.data(), c0, c1, r.base, r.plane.gx)), bitsOf(maxDev))
         << "trial " << trial << " span " << c0 << ".." << c1;
-    EXPECT_EQ(bitsOf(rowMaxPlaneDeviation(r.xs.data(), r.z.data(), c0, c1, r.px, r.pz, r.gx, r.gyTerm)),
-              bitsOf(maxPlane))
+    EXPECT_EQ(bitsOf(rowMaxPlaneDeviation(r.xs.data(), r.z.data(), c0, c1, r.plane, r.y)), bitsOf(maxPlane))
         << "trial " << trial;
-    rowMinPlaneDeviation(r.xs.data(), r.z.data(), c0, c1, r.px, r.pz, r.gx, r.gyTerm, best.data());
+    rowMinPlaneDeviation(r.xs.data(), r.z.data(), c0, c1, r.plane, r.y, best.data());
     for (int c = 0; c < n; ++c) ASSERT_EQ(bitsOf(best[c]), bitsOf(bestScalar[c])) << "trial " << trial << " col " << c;
   }
 }
@@ -81,9 +79,10 @@ TEST(RowKernels, AllNanRowIsZero) {
   const std::vector<double> xs = {0, 1, 2, 3, 4, 5};
   const std::vector<float> z(6, std::numeric_limits<float>::quiet_NaN());
   EXPECT_EQ(rowMaxDeviation(xs.data(), z.data(), 0, 5, 1.0, 2.0), 0.0);
-  EXPECT_EQ(rowMaxPlaneDeviation(xs.data(), z.data(), 0, 5, 0.0, 1.0, 2.0, 3.0), 0.0);
+  const TrianglePlane plane{0.0, 0.0, 1.0, 2.0, 3.0};
+  EXPECT_EQ(rowMaxPlaneDeviation(xs.data(), z.data(), 0, 5, plane, 1.0), 0.0);
   std::vector<double> best(6, 7.0);
-  rowMinPlaneDeviation(xs.data(), z.data(), 0, 5, 0.0, 1.0, 2.0, 3.0, best.data());
+  rowMinPlaneDeviation(xs.data(), z.data(), 0, 5, plane, 1.0, best.data());
   for (double b : best) EXPECT_EQ(b, 7.0);
 }
 

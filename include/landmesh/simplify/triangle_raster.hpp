@@ -80,10 +80,14 @@ inline double largerLane(__m128d m) {
   return hi > lo ? hi : lo;
 }
 inline __m128d absMask() { return _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL)); }
-// TrianglePlane::at at the centres x (two lanes): (pz + gx (x - px)) + gyTerm.
-inline __m128d planeAt(__m128d x, __m128d px, __m128d pz, __m128d gx, __m128d gyTerm) {
-  return _mm_add_pd(_mm_add_pd(pz, _mm_mul_pd(gx, _mm_sub_pd(x, px))), gyTerm);
-}
+// TrianglePlane::at on row y at two centres x: (z + gx (x - plane.x)) +
+// gy (y - plane.y), the same operations in the same order.
+struct TwoLanePlane {
+  __m128d px, pz, gx, gyTerm;
+  TwoLanePlane(const TrianglePlane& p, double y)
+      : px(_mm_set1_pd(p.x)), pz(_mm_set1_pd(p.z)), gx(_mm_set1_pd(p.gx)), gyTerm(_mm_set1_pd(p.gy * (y - p.y))) {}
+  __m128d at(__m128d x) const { return _mm_add_pd(_mm_add_pd(pz, _mm_mul_pd(gx, _mm_sub_pd(x, px))), gyTerm); }
+};
 #endif
 }  // namespace raster_detail
 
@@ -109,51 +113,50 @@ inline double rowMaxDeviation(const double* xs, const float* z, int c0, int c1, 
   return worst;
 }
 
-// |((pz + gx * (xs[c] - px)) + gyTerm) - z[c]|, gyTerm = gy * (y - py):
-// TrianglePlane::at on the row y.
-inline double rowMaxPlaneDeviation(const double* xs, const float* z, int c0, int c1, double px, double pz, double gx,
-                                   double gyTerm) {
+// |plane.at(xs[c], y) - z[c]|; the vector lanes compute plane.at as it
+// does: (z + gx (x - plane.x)) + gy (y - plane.y).
+inline double rowMaxPlaneDeviation(const double* xs, const float* z, int c0, int c1, const TrianglePlane& plane,
+                                   double y) {
   double worst = 0;
   int c = c0;
 #if defined(__SSE2__)
   if (c1 - c0 >= 3) {
-    const __m128d vpx = _mm_set1_pd(px), vpz = _mm_set1_pd(pz), vg = _mm_set1_pd(gx), vt = _mm_set1_pd(gyTerm);
+    const raster_detail::TwoLanePlane p2(plane, y);
     const __m128d mask = raster_detail::absMask();
     __m128d m = _mm_setzero_pd();
     for (; c < c1; c += 2) {
-      const __m128d s = raster_detail::planeAt(_mm_loadu_pd(xs + c), vpx, vpz, vg, vt);
-      m = _mm_max_pd(_mm_and_pd(_mm_sub_pd(s, raster_detail::twoHeights(z + c)), mask), m);
+      const __m128d d = _mm_sub_pd(p2.at(_mm_loadu_pd(xs + c)), raster_detail::twoHeights(z + c));
+      m = _mm_max_pd(_mm_and_pd(d, mask), m);
     }
     worst = raster_detail::largerLane(m);
   }
 #endif
   for (; c <= c1; ++c) {
-    const double d = std::fabs(pz + gx * (xs[c] - px) + gyTerm - double(z[c]));
+    const double d = std::fabs(plane.at(xs[c], y) - double(z[c]));
     worst = d > worst ? d : worst;
   }
   return worst;
 }
 
-// best[c] = min(best[c], |((pz + gx * (xs[c] - px)) + gyTerm) - z[c]|) over
-// c = c0..c1, NaN heights leaving best[c] as it is (the per-pixel error of
+// best[c] = min(best[c], |plane.at(xs[c], y) - z[c]|) over c = c0..c1, NaN
+// heights leaving best[c] as it is (the per-pixel error of
 // measureVerticalError, the smallest over the triangles covering a pixel).
-inline void rowMinPlaneDeviation(const double* xs, const float* z, int c0, int c1, double px, double pz, double gx,
-                                 double gyTerm, double* best) {
+inline void rowMinPlaneDeviation(const double* xs, const float* z, int c0, int c1, const TrianglePlane& plane,
+                                 double y, double* best) {
   int c = c0;
 #if defined(__SSE2__)
   if (c1 - c0 >= 3) {
-    const __m128d vpx = _mm_set1_pd(px), vpz = _mm_set1_pd(pz), vg = _mm_set1_pd(gx), vt = _mm_set1_pd(gyTerm);
+    const raster_detail::TwoLanePlane p2(plane, y);
     const __m128d mask = raster_detail::absMask();
     for (; c < c1; c += 2) {
-      const __m128d s = raster_detail::planeAt(_mm_loadu_pd(xs + c), vpx, vpz, vg, vt);
-      const __m128d d = _mm_and_pd(_mm_sub_pd(s, raster_detail::twoHeights(z + c)), mask);
+      const __m128d d = _mm_and_pd(_mm_sub_pd(p2.at(_mm_loadu_pd(xs + c)), raster_detail::twoHeights(z + c)), mask);
       _mm_storeu_pd(best + c, _mm_min_pd(d, _mm_loadu_pd(best + c)));  // (d < best ? d : best; a NaN d keeps best)
     }
   }
 #endif
   for (; c <= c1; ++c) {
     if (std::isnan(z[c])) continue;
-    const double d = std::fabs(pz + gx * (xs[c] - px) + gyTerm - double(z[c]));
+    const double d = std::fabs(plane.at(xs[c], y) - double(z[c]));
     best[c] = std::min(best[c], d);
   }
 }
