@@ -209,13 +209,11 @@ struct EdgeWalk {
     remStep = step - quotStep * den;
   }
   int64_t bound() const { return east ? ax + quot : ax - quot; }
-  void next() {
-    quot += quotStep;
+  void next() {  // without a branch: the carry is data-dependent, half the rows of a sloped edge
     rem += remStep;
-    if (rem >= den) {
-      rem -= den;
-      ++quot;
-    }
+    const int64_t carry = rem >= den;
+    rem -= carry * den;
+    quot += quotStep + carry;
   }
 };
 
