@@ -310,6 +310,11 @@ class Simplifier {
   mutable std::vector<uint32_t> witness_;  // per vertex: the pixel that refused its last removal, or kNone
   std::vector<uint32_t> ownPixel_;         // per vertex: the pixel it stands on, or kNone
   mutable uint32_t violation_ = kNone;     // the pixel that made the last triangleWithin fail
+  struct SizedTriangle {  // pixelsWithin's scan order: (plan's position, *u, *w) by twice its area
+    double area2;
+    const Vec3 *u, *w;
+  };
+  mutable std::vector<SizedTriangle> bySize_;
 
   std::vector<Quadric> quadric_;
   std::vector<ColorMoments> color_;
@@ -707,14 +712,31 @@ bool Simplifier::refusedByWitness(const Plan& p, double bound) const {
 }
 
 // The full scan of verticalErrorWithin; a failure remembers its pixel as
-// the removed vertex's witness.
+// the removed vertex's witness. The new triangles are scanned smallest
+// first: a refused plan mostly fails in one of its small triangles (the
+// slivers at a wall), and the large ones it passes before that were the
+// bulk of a refusal's scan (town 512^2: 1.6 M of the 1.7 M pixels of the
+// refused scans came before the failing triangle in the fan's order, 0.1
+// M smallest first). The order changes which violating pixel is found
+// first (the next witness), never the decision.
 bool Simplifier::pixelsWithin(const Plan& p, double bound) const {
   if (bound == kInf) return true;
   const double limit = bound - 1e-9;  // margin for rounding between this check and measureVerticalError
   violation_ = kNone;
-  const bool ok = forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
-    return triangleWithin(a, b, c, limit);
+  bySize_.clear();
+  forEachNewTriangle(p, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    bySize_.push_back({orient2d(a, b, c), &b, &c});
+    return true;
   });
+  // Insertion sort, stable (the fan's order among equal areas): fans are small.
+  for (std::size_t i = 1; i < bySize_.size(); ++i)
+    for (std::size_t j = i; j > 0 && bySize_[j].area2 < bySize_[j - 1].area2; --j) std::swap(bySize_[j], bySize_[j - 1]);
+  bool ok = true;
+  for (const SizedTriangle& t : bySize_)
+    if (!triangleWithin(p.pos, *t.u, *t.w, limit)) {
+      ok = false;
+      break;
+    }
   if (!ok && !witness_.empty()) witness_[p.removed] = violation_;
   return ok;
 }
