@@ -422,13 +422,18 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   TileMesh coarse;
   std::vector<uint32_t> coarseKept;
   if (!startTriangulation(gridMesh, &coarse, &coarseKept)) return false;
-  // Grid mesh vertex -> pixel (one vertex per valid pixel, row-major).
+  // Grid mesh vertex -> pixel (one vertex per valid pixel, row-major; the
+  // same index where every pixel is valid, which the map then is not built
+  // for).
+  const bool allValid = std::none_of(g_.z.begin(), g_.z.end(), [](float z) { return std::isnan(z); });
   std::vector<uint32_t> pixOfGridVertex;
-  pixOfGridVertex.reserve(g_.z.size());
-  for (std::size_t k = 0; k < g_.z.size(); ++k)
-    if (!std::isnan(g_.z[k])) pixOfGridVertex.push_back(uint32_t(k));
+  if (!allValid) {
+    pixOfGridVertex.reserve(g_.z.size());
+    for (std::size_t k = 0; k < g_.z.size(); ++k)
+      if (!std::isnan(g_.z[k])) pixOfGridVertex.push_back(uint32_t(k));
+  }
   vertexOfPix_.assign(g_.z.size(), kNone);
-  for (uint32_t gv : coarseKept) addVertex(pixOfGridVertex[gv]);
+  for (uint32_t gv : coarseKept) addVertex(allValid ? gv : pixOfGridVertex[gv]);
 
   // Adjacency by sorting directed edges on their undirected key.
   const std::size_t nt = coarse.triangles.size();
@@ -489,8 +494,11 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   stats_.maxError = heap_.empty() ? 0.0 : heap_.front().err;
 
   // Output: the used grid vertices in grid order.
-  std::vector<uint32_t> gridVertexOfPix(g_.z.size(), kNone);
-  for (uint32_t gv = 0; gv < pixOfGridVertex.size(); ++gv) gridVertexOfPix[pixOfGridVertex[gv]] = gv;
+  std::vector<uint32_t> gridVertexOfPix;
+  if (!allValid) {
+    gridVertexOfPix.assign(g_.z.size(), kNone);
+    for (uint32_t gv = 0; gv < pixOfGridVertex.size(); ++gv) gridVertexOfPix[pixOfGridVertex[gv]] = gv;
+  }
   std::vector<uint32_t> order(vpix_.size());
   for (uint32_t v = 0; v < order.size(); ++v) order[v] = v;
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return vpix_[a] < vpix_[b]; });
@@ -499,7 +507,7 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   result.positions.reserve(order.size());
   if (kept) kept->clear();
   for (uint32_t v : order) {
-    const uint32_t gv = gridVertexOfPix[vpix_[v]];
+    const uint32_t gv = allValid ? vpix_[v] : gridVertexOfPix[vpix_[v]];
     newIndex[v] = uint32_t(result.positions.size());
     if (gridMesh) {
       result.positions.push_back(gridMesh->positions[gv]);
