@@ -429,17 +429,25 @@ void Simplifier::classifyVertices() {
       nexts.push_back(tr.v[(k + 1) % 3]);
       prevs.push_back(tr.v[(k + 2) % 3]);
     }
-    std::sort(nexts.begin(), nexts.end());
-    std::sort(prevs.begin(), prevs.end());
-    if (std::adjacent_find(nexts.begin(), nexts.end()) != nexts.end() ||
-        std::adjacent_find(prevs.begin(), prevs.end()) != prevs.end())
-      continue;  // non-manifold
+    // Pairwise (fans are small): a repeated next or prev is a non-manifold
+    // vertex; a next that is no prev ends a boundary edge v -> next, a prev
+    // that is no next one prev -> v.
+    const std::size_t d = nexts.size();
+    bool repeated = false;
+    for (std::size_t i = 0; i < d; ++i)
+      for (std::size_t j = i + 1; j < d; ++j) repeated |= (nexts[i] == nexts[j]) | (prevs[i] == prevs[j]);
+    if (repeated) continue;  // non-manifold
     uint32_t outEnd = kNone, inEnd = kNone;  // boundary edges v->outEnd, inEnd->v
     int boundary = 0;
-    for (uint32_t w : nexts)
-      if (!std::binary_search(prevs.begin(), prevs.end(), w)) { outEnd = w; ++boundary; }
-    for (uint32_t w : prevs)
-      if (!std::binary_search(nexts.begin(), nexts.end(), w)) { inEnd = w; ++boundary; }
+    for (std::size_t i = 0; i < d; ++i) {
+      bool nextIsPrev = false, prevIsNext = false;
+      for (std::size_t j = 0; j < d; ++j) {
+        nextIsPrev |= nexts[i] == prevs[j];
+        prevIsNext |= prevs[i] == nexts[j];
+      }
+      if (!nextIsPrev) outEnd = nexts[i], ++boundary;
+      if (!prevIsNext) inEnd = prevs[i], ++boundary;
+    }
     if (boundary == 0) { kind_[v] = kFree; continue; }
     if (boundary != 2 || outEnd == kNone || inEnd == kNone || !opt_.bordersSlide) continue;
     const Vec3& p = mesh_.positions[v];
