@@ -58,6 +58,12 @@ namespace {
 
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Corner tests on a triangle without branches: which corner a vertex is, or
+// whether it is one, is data-dependent in the fan loops, where the
+// short-circuit forms' branches were mispredicted.
+int cornerOf(const Tri& t, uint32_t v) { return (t.v[1] == v) + 2 * (t.v[2] == v); }  // v must be a corner
+bool hasCorner(const Tri& t, uint32_t v) { return (t.v[0] == v) | (t.v[1] == v) | (t.v[2] == v); }
 // Greedy insertion in ratio mode goes on until the triangle target or this
 // error (metres: rounding; greedyInsertionMesh refuses bounds under 1e-7).
 constexpr double kGreedyRatioFloor = 1e-6;
@@ -425,7 +431,7 @@ void Simplifier::classifyVertices() {
     prevs.clear();
     for (uint32_t t : tris) {
       const Tri& tr = mesh_.triangles[t];
-      const int k = tr.v[0] == v ? 0 : (tr.v[1] == v ? 1 : 2);
+      const int k = cornerOf(tr, v);
       nexts.push_back(tr.v[(k + 1) % 3]);
       prevs.push_back(tr.v[(k + 2) % 3]);
     }
@@ -520,7 +526,7 @@ void Simplifier::ringOf(uint32_t v, std::vector<uint32_t>& out) const {
   const bool closed = kind_[v] == kFree;
   for (uint32_t t : vt_.of(v)) {
     const Tri& tr = mesh_.triangles[t];
-    const int k = tr.v[0] == v ? 0 : (tr.v[1] == v ? 1 : 2);
+    const int k = cornerOf(tr, v);
     out.push_back(tr.v[(k + 1) % 3]);
     if (!closed) out.push_back(tr.v[(k + 2) % 3]);
   }
@@ -600,7 +606,7 @@ bool Simplifier::mayShortenOutline(uint32_t r, uint32_t k) const {
   const auto tris = vt_.of(r);
   auto corner = [&](uint32_t t, int offset) {
     const Tri& tr = mesh_.triangles[t];
-    const int i = tr.v[0] == r ? 0 : (tr.v[1] == r ? 1 : 2);
+    const int i = cornerOf(tr, r);
     return tr.v[(i + offset) % 3];
   };
   for (uint32_t t : tris) {
@@ -652,8 +658,8 @@ bool Simplifier::forEachNewTriangle(const Plan& p, F&& f) const {
       const uint32_t other = side == 0 ? p.kept : p.removed;
       for (uint32_t t : vt_.of(self)) {
         const Tri& tr = mesh_.triangles[t];
-        if (tr.v[0] == other || tr.v[1] == other || tr.v[2] == other) continue;
-        const int k = tr.v[0] == self ? 0 : (tr.v[1] == self ? 1 : 2);
+        if (hasCorner(tr, other)) continue;
+        const int k = cornerOf(tr, self);
         fan_.tris.push_back({mesh_.positions[tr.v[(k + 1) % 3]], mesh_.positions[tr.v[(k + 2) % 3]]});
       }
       if (side == 0) fan_.removedSide = fan_.tris.size();
@@ -904,13 +910,13 @@ void Simplifier::collapse(const Plan& p) {
   if (countRegion_) {
     for (uint32_t t : vt_.of(k)) addKept(t, -1);
     for (uint32_t t : vt_.of(r))
-      if (!(mesh_.triangles[t].v[0] == k || mesh_.triangles[t].v[1] == k || mesh_.triangles[t].v[2] == k))
+      if (!hasCorner(mesh_.triangles[t], k))
         addKept(t, -1);
   }
   listScratch_.clear();
   for (uint32_t t : vt_.of(k)) {
     const Tri& tr = mesh_.triangles[t];
-    if (tr.v[0] == r || tr.v[1] == r || tr.v[2] == r) {
+    if (hasCorner(tr, r)) {
       triAlive_[t] = 0;
       --aliveTriangles_;
     } else {
@@ -1240,7 +1246,7 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   bool exists = false;
   for (uint32_t t : vt_.of(c)) {
     const Tri& tr = mesh_.triangles[t];
-    exists |= tr.v[0] == d || tr.v[1] == d || tr.v[2] == d;
+    exists |= hasCorner(tr, d);
   }
   if (exists) return false;
   const Vec3& pa = mesh_.positions[a];
