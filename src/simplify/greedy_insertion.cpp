@@ -76,6 +76,10 @@ struct Tri3 {
   uint32_t n[3];  // n[k]: the triangle across edge v[k] -> v[k+1], or kNone
 };
 
+// Which corner of t vertex v is (v must be one), without a branch: it is
+// data-dependent where the insertions and flips look it up.
+int cornerOf(const Tri3& t, uint32_t v) { return (t.v[1] == v) + 2 * (t.v[2] == v); }
+
 struct Entry {
   double err;
   uint32_t tri, stamp;
@@ -141,11 +145,8 @@ void GreedyInserter::touch(uint32_t t) {
 
 void GreedyInserter::link(uint32_t t, uint32_t oldNeighbour, uint32_t newNeighbour) {
   if (t == kNone) return;
-  for (uint32_t& n : t_[t].n)
-    if (n == oldNeighbour) {
-      n = newNeighbour;
-      return;
-    }
+  // oldNeighbour (a triangle, never kNone) is across exactly one edge of t.
+  for (uint32_t& n : t_[t].n) n = n == oldNeighbour ? newNeighbour : n;
 }
 
 void GreedyInserter::rotateTo(uint32_t t, int k) {
@@ -304,8 +305,7 @@ void GreedyInserter::legalize(uint32_t t) {
   const uint32_t u = t_[t].n[0];
   if (u == kNone) return;
   const uint32_t a = t_[t].v[0], b = t_[t].v[1], P = t_[t].v[2];
-  int f = 0;
-  while (t_[u].v[f] != b) ++f;  // u has edge b -> a
+  const int f = cornerOf(t_[u], b);  // u has edge b -> a
   rotateTo(u, f);
   const uint32_t d = t_[u].v[2];
   const LPoint la = lp(a), lb = lp(b), lP = lp(P), ld = lp(d);
@@ -358,8 +358,7 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
       link(x.n[1], t, tB);
       settle({t, tB});
     } else {
-      int f = 0;
-      while (t_[u].v[f] != b) ++f;
+      const int f = cornerOf(t_[u], b);
       rotateTo(u, f);  // u = (b, a, d)
       const Tri3 y = t_[u];
       const uint32_t d = y.v[2];
