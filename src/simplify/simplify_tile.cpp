@@ -1117,8 +1117,8 @@ void Simplifier::heapStage(double bound, bool onlyFlipped) {
       if (c < kInf) entries.push_back({float(c), a, b, version_[a] + version_[b]});
     }
   }
-  auto stale = [&](const HeapEntry& e) {
-    return kind_[e.a] == kDead || kind_[e.b] == kDead || version_[e.a] + version_[e.b] != e.stamp;
+  auto stale = [&](const HeapEntry& e) {  // (one branch on the answer, not one per test)
+    return (kind_[e.a] == kDead) | (kind_[e.b] == kDead) | (version_[e.a] + version_[e.b] != e.stamp);
   };
   EdgeHeap heap;
   heap.assign(std::move(entries));
