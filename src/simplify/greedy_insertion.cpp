@@ -44,10 +44,9 @@ constexpr double kErrorFloor = 1e-7;  // metres: pixel errors at most this are r
 constexpr int64_t kSampledArea = 1024;
 constexpr int kSampleStride = 4;
 
-int64_t floorDiv(int64_t a, int64_t b) {
-  int64_t q = a / b;
-  if ((a % b != 0) && ((a < 0) != (b < 0))) --q;
-  return q;
+int64_t floorDiv(int64_t a, int64_t b) {  // (without a branch: the signs are data)
+  const int64_t q = a / b, r = a % b;
+  return q - ((r != 0) & ((r < 0) != (b < 0)));
 }
 int64_t ceilDiv(int64_t a, int64_t b) { return -floorDiv(-a, b); }
 
@@ -209,7 +208,10 @@ struct EdgeWalk {
     quotStep = floorDiv(step, den);
     remStep = step - quotStep * den;
   }
-  int64_t bound() const { return east ? ax + quot : ax - quot; }
+  int64_t bound() const {  // ax + quot east, ax - quot west (a conditional negation, no branch)
+    const int64_t m = -int64_t(!east);
+    return ax + ((quot ^ m) - m);
+  }
   void next() {  // without a branch: the carry is data-dependent, half the rows of a sloped edge
     rem += remStep;
     const int64_t carry = rem >= den;
@@ -259,42 +261,62 @@ GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p) {
   } else {
     shortEdge = walk(lo, mid, ymin);
   }
+  // The rows below the middle vertex's on the lower short edge, the others
+  // on the upper one (two loops: no per-row test of which). The best row is
+  // kept without a branch (the first row of the largest error: the loops
+  // run south to north) and searched for its first pixel at the end.
   double best = 0;
-  uint32_t bestPix = kNone;
+  int bestRow = -1, bestC0 = 0, bestC1 = -1;
+  double bestBase = 0;
   const double* xs = g_.xs.data();
-  for (int32_t y = ymin; y <= ymax; y += Stride) {
-    if (!onUpper && upperFromMid && y >= ymid) {
-      shortEdge = walk(mid, hi, y);
-      onUpper = true;
-    }
-    const int64_t b1 = longEdge.bound(), b2 = shortEdge.bound();
-    const int64_t west = longEdge.east ? b2 : b1, east = longEdge.east ? b1 : b2;
-    longEdge.next();
-    shortEdge.next();
-    if (west > east) continue;
-    const int row = -y;
-    const int c0 = int(ceilDiv(std::max<int64_t>(west, 0), Stride) * Stride), c1 = int(std::min<int64_t>(east, w_ - 1));
-    if (c0 > c1) continue;
-    const float* zr = g_.z.data() + std::size_t(row) * w_;
-    const double base = plane.z + plane.gy * (g_.ys[row] - plane.y) - plane.gx * plane.x;
-    double rowBest = 0;
-    if constexpr (Stride == 1) {
-      rowBest = rowMaxDeviation(xs, zr, c0, c1, base, plane.gx);
-    } else {
-      for (int c = c0; c <= c1; c += Stride) {
-        const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
-        rowBest = d > rowBest ? d : rowBest;
-      }
-    }
-    stats_.pixelVisits += (c1 - c0) / Stride + 1;
-    if (rowBest > best) {  // its first pixel (rowMaxDeviation's per-pixel value bit for bit: one matches)
-      for (int c = c0; c <= c1; c += Stride)
-        if (std::fabs(base + plane.gx * xs[c] - double(zr[c])) == rowBest) {
-          best = rowBest;
-          bestPix = uint32_t(std::size_t(row) * w_ + c);
-          break;
+  auto rows = [&](int32_t yFrom, int32_t yTo, EdgeWalk& shortEdge) {
+    for (int32_t y = yFrom; y <= yTo; y += Stride) {
+      const int64_t b1 = longEdge.bound(), b2 = shortEdge.bound();
+      const int64_t west = longEdge.east ? b2 : b1, east = longEdge.east ? b1 : b2;
+      longEdge.next();
+      shortEdge.next();
+      if (west > east) continue;
+      const int row = -y;
+      const int c0 = int(ceilDiv(std::max<int64_t>(west, 0), Stride) * Stride), c1 = int(std::min<int64_t>(east, w_ - 1));
+      if (c0 > c1) continue;
+      const float* zr = g_.z.data() + std::size_t(row) * w_;
+      const double base = plane.z + plane.gy * (g_.ys[row] - plane.y) - plane.gx * plane.x;
+      double rowBest = 0;
+      if constexpr (Stride == 1) {
+        rowBest = rowMaxDeviation(xs, zr, c0, c1, base, plane.gx);
+      } else {
+        for (int c = c0; c <= c1; c += Stride) {
+          const double d = std::fabs(base + plane.gx * xs[c] - double(zr[c]));
+          rowBest = d > rowBest ? d : rowBest;
         }
+      }
+      stats_.pixelVisits += (c1 - c0) / Stride + 1;
+      const bool better = rowBest > best;
+      best = better ? rowBest : best;
+      bestRow = better ? row : bestRow;
+      bestC0 = better ? c0 : bestC0;
+      bestC1 = better ? c1 : bestC1;
+      bestBase = better ? base : bestBase;
     }
+  };
+  // The first row on the upper edge: the first of ymin, ymin + Stride, ...
+  // at or above the middle vertex (none when the upper edge is horizontal).
+  int32_t yUpper = ymax + Stride;
+  if (onUpper) yUpper = ymin;
+  else if (upperFromMid) yUpper = ymin + int32_t(ceilDiv(ymid - ymin, Stride)) * Stride;
+  rows(ymin, std::min(ymax, yUpper - Stride), shortEdge);
+  if (yUpper <= ymax) {
+    if (!onUpper) shortEdge = walk(mid, hi, yUpper);
+    rows(yUpper, ymax, shortEdge);
+  }
+  uint32_t bestPix = kNone;
+  if (bestRow >= 0) {  // its first pixel (the row kernel's per-pixel value bit for bit: one matches)
+    const float* zr = g_.z.data() + std::size_t(bestRow) * w_;
+    for (int c = bestC0; c <= bestC1; c += Stride)
+      if (std::fabs(bestBase + plane.gx * xs[c] - double(zr[c])) == best) {
+        bestPix = uint32_t(std::size_t(bestRow) * w_ + c);
+        break;
+      }
   }
   return {best, bestPix};
 }
