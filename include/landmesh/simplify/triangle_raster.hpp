@@ -96,14 +96,16 @@ inline double rowMaxDeviation(const double* xs, const float* z, int c0, int c1, 
   double worst = 0;
   int c = c0;
 #if defined(__SSE2__)
-  if (c1 - c0 >= 3) {
+  if (c1 > c0) {
     const __m128d vb = _mm_set1_pd(base), vg = _mm_set1_pd(gx), mask = raster_detail::absMask();
     __m128d m = _mm_setzero_pd();
-    for (; c < c1; c += 2) {
-      const __m128d d = _mm_sub_pd(_mm_add_pd(vb, _mm_mul_pd(vg, _mm_loadu_pd(xs + c))), raster_detail::twoHeights(z + c));
+    auto pair = [&](int k) {
+      const __m128d d = _mm_sub_pd(_mm_add_pd(vb, _mm_mul_pd(vg, _mm_loadu_pd(xs + k))), raster_detail::twoHeights(z + k));
       m = _mm_max_pd(_mm_and_pd(d, mask), m);  // a NaN lane keeps m
-    }
-    worst = raster_detail::largerLane(m);
+    };
+    for (; c < c1; c += 2) pair(c);
+    pair(c1 - 1);  // the last two again: the odd one out, no tail loop (a maximum takes a pixel twice alike)
+    return raster_detail::largerLane(m);
   }
 #endif
   for (; c <= c1; ++c) {
@@ -120,15 +122,17 @@ inline double rowMaxPlaneDeviation(const double* xs, const float* z, int c0, int
   double worst = 0;
   int c = c0;
 #if defined(__SSE2__)
-  if (c1 - c0 >= 3) {
+  if (c1 > c0) {
     const raster_detail::TwoLanePlane p2(plane, y);
     const __m128d mask = raster_detail::absMask();
     __m128d m = _mm_setzero_pd();
-    for (; c < c1; c += 2) {
-      const __m128d d = _mm_sub_pd(p2.at(_mm_loadu_pd(xs + c)), raster_detail::twoHeights(z + c));
+    auto pair = [&](int k) {
+      const __m128d d = _mm_sub_pd(p2.at(_mm_loadu_pd(xs + k)), raster_detail::twoHeights(z + k));
       m = _mm_max_pd(_mm_and_pd(d, mask), m);
-    }
-    worst = raster_detail::largerLane(m);
+    };
+    for (; c < c1; c += 2) pair(c);
+    pair(c1 - 1);  // as in rowMaxDeviation
+    return raster_detail::largerLane(m);
   }
 #endif
   for (; c <= c1; ++c) {
