@@ -44,7 +44,7 @@ PreviewPatch paintPreviewPatch(const PreviewGrid& grid, const Rect& core, const 
 std::string encodePatch(const PreviewPatch& patch);
 bool decodePatch(const std::string& bytes, PreviewPatch* patch);
 
-// Encodes an RGB image as PNG (through GDAL's PNG driver). kRuntime on failure.
+// Encodes an RGB image (row-major, 3 bytes a pixel) as PNG with libpng. kRuntime on failure.
 Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png);
 
 }  // namespace landmesh
