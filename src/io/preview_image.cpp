@@ -93,8 +93,16 @@ bool decodePatch(const std::string& bytes, PreviewPatch* p) {
 
 namespace {
 
+// No exception may cross libpng's C frames: a failed append becomes a
+// libpng error (its longjmp leaves from here, where nothing needs a destructor).
 void appendPng(png_structp png, png_bytep data, png_size_t n) {
-  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+  bool failed = false;
+  try {
+    static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+  } catch (...) {
+    failed = true;
+  }
+  if (failed) png_error(png, "out of memory");
 }
 void flushPng(png_structp) {}
 void quietPngWarning(png_structp, png_const_charp) {}
