@@ -26,8 +26,8 @@ PreviewPatch paintPreviewPatch(const PreviewGrid& grid, const Rect& core, const 
   auto firstAtOrAbove = [&](double v) { return static_cast<int>(std::ceil(v / grid.pixel - 0.5)); };
   patch.x0 = std::max(0, firstAtOrAbove(core.xmin));
   const int x1 = std::min(grid.width, firstAtOrAbove(core.xmax));
-  patch.y0 = std::max(0, firstAtOrAbove(grid.heightMetres - core.ymax));
-  const int y1 = std::min(grid.height, firstAtOrAbove(grid.heightMetres - core.ymin));
+  const auto [py0, y1] = previewRows(grid, core.ymin, core.ymax);
+  patch.y0 = py0;
   patch.w = std::max(0, x1 - patch.x0);
   patch.h = std::max(0, y1 - patch.y0);
   patch.rgb.assign(static_cast<std::size_t>(patch.w) * patch.h * 3, 0);
@@ -109,41 +109,80 @@ void quietPngWarning(png_structp, png_const_charp) {}
 
 }  // namespace
 
+std::pair<int, int> previewRows(const PreviewGrid& grid, double ymin, double ymax) {
+  auto firstAtOrAbove = [&](double v) { return static_cast<int>(std::ceil(v / grid.pixel - 0.5)); };
+  const int y0 = std::max(0, firstAtOrAbove(grid.heightMetres - ymax));
+  const int y1 = std::min(grid.height, firstAtOrAbove(grid.heightMetres - ymin));
+  return {y0, std::max(y0, y1)};
+}
+
 // libpng with one filter for every row (Sub: each byte less the one of the
-// pixel before) and zlib level 1. The preview is encoded alone, after the
-// last tile, so its time is the run's serial tail: a textured 2048 x 2048
-// preview takes 0.22 s and 7.64 MB this way, against 0.35 s and 7.69 MB
-// through GDAL's PNG driver at the same zlib level (which tries all five
-// filters on every row).
-Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png) {
-  if (width < 1 || height < 1 || rgb.size() < std::size_t(width) * std::size_t(height) * 3)
-    return Status::runtime("PNG encoding failed: the image is smaller than " + std::to_string(width) + " x " +
-                           std::to_string(height) + " RGB pixels");
-  png->clear();
-  png->reserve(rgb.size() / 2);
+// pixel before) and zlib level 1: a textured 2048 x 2048 preview takes
+// 0.22 s and 7.64 MB this way, against 0.35 s and 7.69 MB through GDAL's
+// PNG driver at the same zlib level (which tries all five filters on every
+// row). libpng reports errors by longjmp to the setjmp of the call under
+// way; no C++ object with a destructor lives in between.
+PngRowEncoder::~PngRowEncoder() {
+  png_structp p = static_cast<png_structp>(png_);
+  png_infop i = static_cast<png_infop>(info_);
+  if (p) png_destroy_write_struct(&p, i ? &i : nullptr);
+}
+
+Status PngRowEncoder::fail(const std::string& why) {
+  status_ = Status::runtime("PNG encoding failed: " + why);
+  return status_;
+}
+
+Status PngRowEncoder::begin(int width, int height) {
+  if (png_) return fail("begun twice");
+  if (width < 1 || height < 1) return fail("an image of " + std::to_string(width) + " x " + std::to_string(height));
+  width_ = width, height_ = height, added_ = 0;
+  bytes_.clear();
   png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, quietPngWarning);
-  png_infop info = p ? png_create_info_struct(p) : nullptr;
-  if (!info) {
-    png_destroy_write_struct(&p, nullptr);
-    return Status::runtime("PNG encoding failed: libpng could not start");
-  }
-  // libpng reports errors by longjmp to here (no C++ object lives between
-  // this point and the calls below but the output string, held by the caller).
-  if (setjmp(png_jmpbuf(p))) {
-    png_destroy_write_struct(&p, &info);
-    return Status::runtime("PNG encoding failed (libpng)");
-  }
-  png_set_write_fn(p, png, appendPng, flushPng);
+  png_ = p;
+  info_ = p ? png_create_info_struct(p) : nullptr;
+  if (!info_) return fail("libpng could not start");
+  png_infop info = static_cast<png_infop>(info_);
+  if (setjmp(png_jmpbuf(p))) return fail("libpng");
+  png_set_write_fn(p, &bytes_, appendPng, flushPng);
   png_set_IHDR(p, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_filter(p, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_set_compression_level(p, 1);
   png_write_info(p, info);
-  for (int j = 0; j < height; ++j)
-    png_write_row(p, const_cast<png_bytep>(rgb.data() + std::size_t(j) * std::size_t(width) * 3));
-  png_write_end(p, nullptr);
-  png_destroy_write_struct(&p, &info);
   return Status::ok();
+}
+
+Status PngRowEncoder::addRows(const uint8_t* rgb, int count) {
+  if (!status_.isOk()) return status_;
+  if (!png_ || count < 0 || count > height_ - added_) return fail("rows beyond the image's " + std::to_string(height_));
+  png_structp p = static_cast<png_structp>(png_);
+  if (setjmp(png_jmpbuf(p))) return fail("libpng");
+  for (int j = 0; j < count; ++j) png_write_row(p, const_cast<png_bytep>(rgb + std::size_t(j) * std::size_t(width_) * 3));
+  added_ += count;
+  return Status::ok();
+}
+
+Status PngRowEncoder::finish(std::string* png) {
+  if (!status_.isOk()) return status_;
+  if (!png_ || added_ != height_)
+    return fail(std::to_string(added_) + " of the image's " + std::to_string(height_) + " rows given");
+  png_structp p = static_cast<png_structp>(png_);
+  if (setjmp(png_jmpbuf(p))) return fail("libpng");
+  png_write_end(p, nullptr);
+  *png = std::move(bytes_);
+  bytes_.clear();
+  return Status::ok();
+}
+
+Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png) {
+  if (width < 1 || height < 1 || rgb.size() < std::size_t(width) * std::size_t(height) * 3)
+    return Status::runtime("PNG encoding failed: the image is smaller than " + std::to_string(width) + " x " +
+                           std::to_string(height) + " RGB pixels");
+  PngRowEncoder e;
+  LANDMESH_RETURN_IF_ERROR(e.begin(width, height));
+  LANDMESH_RETURN_IF_ERROR(e.addRows(rgb.data(), height));
+  return e.finish(png);
 }
 
 }  // namespace landmesh

@@ -100,26 +100,73 @@ void keepTileBuffersInProcess() {
 #endif
 }
 
-// Composes preview.png from the tiles' patches (bounded: one picture of at
-// most kPreviewMaxSide pixels a side). Tiles without a patch stay black.
-Status writePreview(const RunContext& ctx) {
-  const PreviewGrid& g = ctx.preview;
-  std::vector<uint8_t> rgb(static_cast<std::size_t>(g.width) * g.height * 3, 0);
-  std::string bytes;
-  for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
-    const auto path = ctx.outDir / ".landmesh" / "preview" / (ctx.plan.keyOf(i).name() + ".patch");
-    PreviewPatch p;
-    if (!std::filesystem::exists(path) || !readFile(path, &bytes).isOk() || !decodePatch(bytes, &p)) continue;
-    for (int j = 0; j < p.h; ++j) {
-      if (p.y0 + j >= g.height || p.x0 + p.w > g.width) break;
-      std::memcpy(rgb.data() + (static_cast<std::size_t>(p.y0 + j) * g.width + p.x0) * 3,
-                  p.rgb.data() + static_cast<std::size_t>(j) * p.w * 3, static_cast<std::size_t>(p.w) * 3);
-    }
+// preview.png while the tiles are made: the picture's rows are encoded a
+// band at a time, a tile row's band as soon as that row and every row north
+// of it are done (their patches composed, black where a tile has none), so
+// the encoding runs beside the tiles still in the graph instead of alone
+// after the last one (a 2048 x 2048 preview: 0.22 s). Rows are fed in order
+// to one encoder, so the file is the same whatever the finish order, the
+// thread count or a resume. Called from one thread at a time (the graph's
+// serial done node, and before and after the graph).
+class PreviewStream {
+ public:
+  explicit PreviewStream(const RunContext& ctx)
+      : ctx_(ctx), done_(static_cast<std::size_t>(ctx.plan.Nh), 0) {
+    status_ = encoder_.begin(ctx.preview.width, ctx.preview.height);
   }
-  std::string png;
-  LANDMESH_RETURN_IF_ERROR(encodePng(rgb, g.width, g.height, &png));
-  return writeFileAtomic(ctx.outDir / "preview.png", ctx.tmpDir, png);
-}
+  void tileDone(TileKey k) {
+    if (k.row < 0 || k.row >= ctx_.plan.Nh) return;
+    ++done_[static_cast<std::size_t>(k.row)];
+    while (nextTileRow_ < ctx_.plan.Nh && done_[static_cast<std::size_t>(nextTileRow_)] == ctx_.plan.Nw)
+      emitTileRow(nextTileRow_++);
+  }
+  // The remaining rows (black below the last tile row's band), and the file's bytes.
+  Status finish(std::string* png) {
+    while (nextTileRow_ < ctx_.plan.Nh) emitTileRow(nextTileRow_++);
+    emitBlackUpTo(ctx_.preview.height);
+    if (!status_.isOk()) return status_;
+    return encoder_.finish(png);
+  }
+
+ private:
+  void emitBlackUpTo(int row) {
+    if (row <= nextPixelRow_ || !status_.isOk()) return;
+    band_.assign(static_cast<std::size_t>(row - nextPixelRow_) * ctx_.preview.width * 3, 0);
+    status_ = encoder_.addRows(band_.data(), row - nextPixelRow_);
+    nextPixelRow_ = row;
+  }
+  void emitTileRow(int64_t tileRow) {
+    const PreviewGrid& g = ctx_.preview;
+    const Rect core = ctx_.coreGround({tileRow, 0});
+    const auto [first, end] = previewRows(g, core.ymin, core.ymax);
+    emitBlackUpTo(first);
+    if (end <= nextPixelRow_ || !status_.isOk()) return;
+    const int y0 = nextPixelRow_;
+    band_.assign(static_cast<std::size_t>(end - y0) * g.width * 3, 0);
+    std::string bytes;
+    for (int64_t col = 0; col < ctx_.plan.Nw; ++col) {
+      const auto path = ctx_.outDir / ".landmesh" / "preview" / (TileKey{tileRow, col}.name() + ".patch");
+      PreviewPatch p;
+      if (!std::filesystem::exists(path) || !readFile(path, &bytes).isOk() || !decodePatch(bytes, &p)) continue;
+      for (int j = 0; j < p.h; ++j) {
+        const int row = p.y0 + j;
+        if (row < y0 || row >= end || p.x0 + p.w > g.width) continue;
+        std::memcpy(band_.data() + (static_cast<std::size_t>(row - y0) * g.width + p.x0) * 3,
+                    p.rgb.data() + static_cast<std::size_t>(j) * p.w * 3, static_cast<std::size_t>(p.w) * 3);
+      }
+    }
+    status_ = encoder_.addRows(band_.data(), end - y0);
+    nextPixelRow_ = end;
+  }
+
+  const RunContext& ctx_;
+  std::vector<int64_t> done_;  // per tile row: tiles done
+  int64_t nextTileRow_ = 0;
+  int nextPixelRow_ = 0;
+  std::vector<uint8_t> band_;
+  PngRowEncoder encoder_;
+  Status status_;
+};
 
 // The context of 3D Tiles parent level L: tiles 2^L times larger in ground
 // extent, sampled 2^L times coarser (so each has as many sampled pixels as a
@@ -220,7 +267,8 @@ struct LodLevels {
 // non-null). With `lod`, the parent levels are built in the same graph
 // (every tile must then be in `toCompute`).
 static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toCompute, const std::map<int64_t, TileResult>& finished,
-              Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens, LodLevels* lod) {
+              Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens, LodLevels* lod,
+              PreviewStream* preview) {
   const RunConfig& config = ctx.config;
   const int64_t tileCount = ctx.plan.tileCount();
   int64_t written = 0;
@@ -232,6 +280,7 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
       if (computed[static_cast<std::size_t>(i)]) continue;
       board.markAbsent(ctx.plan.keyOf(i));
       totals.add(finished.at(i));
+      if (preview) preview->tileDone(ctx.plan.keyOf(i));
       progress.tileDone(false);
     }
   }
@@ -353,6 +402,7 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
       if (!s.isOk()) result->status = s.withContext("tile " + result->key.name());
     }
     totals.add(*result);
+    if (preview) preview->tileDone(result->key);
     progress.tileDone(!result->status.isOk());
     // Give freed tile memory back to the system now and then, so that a long
     // run's resident memory does not creep up with heap fragmentation; not
@@ -483,7 +533,8 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   }
   RunTotals totals(ctx.plan);
   Progress progress(tileCount, config.quiet);
-  runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens, &lod);
+  PreviewStream preview(ctx);
+  runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens, &lod, &preview);
   progress.finish();
 
   if (totals.done() != tileCount && totals.fatalStatus().isOk()) {
@@ -523,7 +574,9 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     if (!s.isOk()) totals.fatal(s);
   }
   if (complete && totals.fatalStatus().isOk()) {
-    Status s = writePreview(ctx);
+    std::string png;
+    Status s = preview.finish(&png);
+    if (s.isOk()) s = writeFileAtomic(ctx.outDir / "preview.png", ctx.tmpDir, png);
     if (!s.isOk()) totals.fatal(s);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "landmesh/core/mesh.hpp"
@@ -44,7 +45,38 @@ PreviewPatch paintPreviewPatch(const PreviewGrid& grid, const Rect& core, const 
 std::string encodePatch(const PreviewPatch& patch);
 bool decodePatch(const std::string& bytes, PreviewPatch* patch);
 
-// Encodes an RGB image (row-major, 3 bytes a pixel) as PNG with libpng. kRuntime on failure.
+// The preview rows [first, second) whose pixel centres lie in (ymin, ymax]
+// (metres of the raster frame): a patch's rows for a core of that extent.
+std::pair<int, int> previewRows(const PreviewGrid& grid, double ymin, double ymax);
+
+// A PNG (RGB, 8 bits) encoded row by row into memory with libpng, one
+// filter (Sub) for every row at zlib level 1: the same bytes however the
+// rows are split among the calls. kRuntime on failure; after a failure
+// every later call fails too.
+class PngRowEncoder {
+ public:
+  PngRowEncoder() = default;
+  PngRowEncoder(const PngRowEncoder&) = delete;
+  PngRowEncoder& operator=(const PngRowEncoder&) = delete;
+  ~PngRowEncoder();
+  Status begin(int width, int height);
+  // `count` rows of width * 3 bytes, north first; no more than are left.
+  Status addRows(const uint8_t* rgb, int count);
+  // Once every row is in: the file's bytes.
+  Status finish(std::string* png);
+  int rowsAdded() const { return added_; }
+
+ private:
+  Status fail(const std::string& why);
+  void* png_ = nullptr;   // png_structp (png.h stays out of this header)
+  void* info_ = nullptr;  // png_infop
+  int width_ = 0, height_ = 0, added_ = 0;
+  std::string bytes_;
+  Status status_;
+};
+
+// Encodes an RGB image (row-major, 3 bytes a pixel) as PNG: PngRowEncoder
+// over the whole image. kRuntime on failure.
 Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png);
 
 }  // namespace landmesh
