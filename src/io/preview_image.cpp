@@ -163,6 +163,11 @@ Status PngRowEncoder::addRows(const uint8_t* rgb, int count) {
   return Status::ok();
 }
 
+void PngRowEncoder::takeBytes(std::string* out) {
+  out->clear();
+  std::swap(*out, bytes_);
+}
+
 Status PngRowEncoder::finish(std::string* png) {
   if (!status_.isOk()) return status_;
   if (!png_ || added_ != height_)

@@ -25,11 +25,14 @@
 #include <oneapi/tbb/info.h>
 
 #include <malloc.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -106,13 +109,24 @@ void keepTileBuffersInProcess() {
 // the encoding runs beside the tiles still in the graph instead of alone
 // after the last one (a 2048 x 2048 preview: 0.22 s). Rows are fed in order
 // to one encoder, so the file is the same whatever the finish order, the
-// thread count or a resume. Called from one thread at a time (the graph's
-// serial done node, and before and after the graph).
+// thread count or a resume. The encoded bytes go to a temporary file in
+// DIR/.landmesh/tmp band by band (memory: one band), renamed to preview.png
+// when the run is complete, removed otherwise. Called from one thread at a
+// time (the graph's serial done node, and before and after the graph).
 class PreviewStream {
  public:
   explicit PreviewStream(const RunContext& ctx)
-      : ctx_(ctx), done_(static_cast<std::size_t>(ctx.plan.Nh), 0) {
+      : ctx_(ctx),
+        done_(static_cast<std::size_t>(ctx.plan.Nh), 0),
+        tmp_(ctx.tmpDir / ("preview.png." + std::to_string(::getpid()) + ".stream.tmp")) {
     status_ = encoder_.begin(ctx.preview.width, ctx.preview.height);
+  }
+  PreviewStream(const PreviewStream&) = delete;
+  PreviewStream& operator=(const PreviewStream&) = delete;
+  ~PreviewStream() {
+    if (file_) std::fclose(file_);
+    std::error_code ec;
+    if (opened_) std::filesystem::remove(tmp_, ec);
   }
   void tileDone(TileKey k) {
     if (k.row < 0 || k.row >= ctx_.plan.Nh) return;
@@ -120,19 +134,49 @@ class PreviewStream {
     while (nextTileRow_ < ctx_.plan.Nh && done_[static_cast<std::size_t>(nextTileRow_)] == ctx_.plan.Nw)
       emitTileRow(nextTileRow_++);
   }
-  // The remaining rows (black below the last tile row's band), and the file's bytes.
-  Status finish(std::string* png) {
+  // The remaining rows (black below the last tile row's band); the file
+  // renamed to `path`.
+  Status finishAs(const std::filesystem::path& path) {
     while (nextTileRow_ < ctx_.plan.Nh) emitTileRow(nextTileRow_++);
     emitBlackUpTo(ctx_.preview.height);
+    std::string tail;
+    if (status_.isOk()) status_ = encoder_.finish(&tail);
+    if (status_.isOk()) write(tail);
     if (!status_.isOk()) return status_;
-    return encoder_.finish(png);
+    std::FILE* f = file_;
+    file_ = nullptr;
+    if (std::fflush(f) != 0 || std::fclose(f) != 0) return Status::runtime(failure(path, "close", errno));
+    if (std::rename(tmp_.c_str(), path.c_str()) != 0) return Status::runtime(failure(path, "rename", errno));
+    opened_ = false;
+    return Status::ok();
   }
 
  private:
+  static std::string failure(const std::filesystem::path& path, const char* what, int err) {
+    return "cannot write " + path.string() + ": " + what + ": " + std::strerror(err ? err : EIO);
+  }
+  void write(const std::string& bytes) {
+    if (!status_.isOk() || bytes.empty()) return;
+    if (!file_) {
+      file_ = std::fopen(tmp_.c_str(), "wb");
+      if (!file_) {
+        status_ = Status::runtime(failure(tmp_, "open", errno));
+        return;
+      }
+      opened_ = true;
+    }
+    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+      status_ = Status::runtime(failure(tmp_, "write", errno));
+  }
+  void addRows(int count) {
+    if (status_.isOk()) status_ = encoder_.addRows(band_.data(), count);
+    encoder_.takeBytes(&bytes_);
+    write(bytes_);
+  }
   void emitBlackUpTo(int row) {
     if (row <= nextPixelRow_ || !status_.isOk()) return;
     band_.assign(static_cast<std::size_t>(row - nextPixelRow_) * ctx_.preview.width * 3, 0);
-    status_ = encoder_.addRows(band_.data(), row - nextPixelRow_);
+    addRows(row - nextPixelRow_);
     nextPixelRow_ = row;
   }
   void emitTileRow(int64_t tileRow) {
@@ -155,7 +199,7 @@ class PreviewStream {
                     p.rgb.data() + static_cast<std::size_t>(j) * p.w * 3, static_cast<std::size_t>(p.w) * 3);
       }
     }
-    status_ = encoder_.addRows(band_.data(), end - y0);
+    addRows(end - y0);
     nextPixelRow_ = end;
   }
 
@@ -164,8 +208,12 @@ class PreviewStream {
   int64_t nextTileRow_ = 0;
   int nextPixelRow_ = 0;
   std::vector<uint8_t> band_;
+  std::string bytes_;
   PngRowEncoder encoder_;
   Status status_;
+  std::filesystem::path tmp_;
+  std::FILE* file_ = nullptr;
+  bool opened_ = false;  // tmp_ exists
 };
 
 // The context of 3D Tiles parent level L: tiles 2^L times larger in ground
@@ -574,9 +622,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     if (!s.isOk()) totals.fatal(s);
   }
   if (complete && totals.fatalStatus().isOk()) {
-    std::string png;
-    Status s = preview.finish(&png);
-    if (s.isOk()) s = writeFileAtomic(ctx.outDir / "preview.png", ctx.tmpDir, png);
+    Status s = preview.finishAs(ctx.outDir / "preview.png");
     if (!s.isOk()) totals.fatal(s);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -62,7 +62,10 @@ class PngRowEncoder {
   Status begin(int width, int height);
   // `count` rows of width * 3 bytes, north first; no more than are left.
   Status addRows(const uint8_t* rgb, int count);
-  // Once every row is in: the file's bytes.
+  // The file's bytes made so far, moved into `out` (the encoder keeps none
+  // of them): a long image can go to a file as it is encoded.
+  void takeBytes(std::string* out);
+  // Once every row is in: the file's (remaining) bytes.
   Status finish(std::string* png);
   int rowsAdded() const { return added_; }
 
