@@ -1,9 +1,10 @@
 // preview.png: a shaded, textured top-down picture of the whole result, for
 // people who would rather look than read. Each tile paints its own patch
 // (the preview pixels whose centres lie in its core) right after it is
-// written; the patches are composed at the end, so memory stays bounded
-// (the picture is at most kPreviewMaxSide pixels on its long side) and a
-// resumed run can reuse the patches of the tiles it skips.
+// written; the run composes and encodes the patches a tile row at a time
+// as the rows finish (PngRowEncoder), so memory stays bounded (the picture
+// is at most kPreviewMaxSide pixels on its long side, one band of it in
+// memory) and a resumed run can reuse the patches of the tiles it skips.
 #pragma once
 
 #include <cstdint>
