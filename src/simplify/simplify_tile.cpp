@@ -64,6 +64,30 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // short-circuit forms' branches were mispredicted.
 int cornerOf(const Tri& t, uint32_t v) { return (t.v[1] == v) + 2 * (t.v[2] == v); }  // v must be a corner
 bool hasCorner(const Tri& t, uint32_t v) { return (t.v[0] == v) | (t.v[1] == v) | (t.v[2] == v); }
+
+// The open ends of a vertex's fan, from the corners after (nexts) and
+// before (prevs) it in each of its triangles, pairwise (fans are small): a
+// next that is no prev ends a boundary edge leaving the vertex (outEnd), a
+// prev that is no next one entering it (inEnd), the last of each in fan
+// order; count is how many (0: a closed fan).
+struct FanEnds {
+  uint32_t outEnd = kNone, inEnd = kNone;
+  int count = 0;
+};
+FanEnds fanEnds(const std::vector<uint32_t>& nexts, const std::vector<uint32_t>& prevs) {
+  FanEnds e;
+  const std::size_t d = nexts.size();
+  for (std::size_t i = 0; i < d; ++i) {
+    bool nextIsPrev = false, prevIsNext = false;
+    for (std::size_t j = 0; j < d; ++j) {
+      nextIsPrev |= nexts[i] == prevs[j];
+      prevIsNext |= prevs[i] == nexts[j];
+    }
+    if (!nextIsPrev) e.outEnd = nexts[i], ++e.count;
+    if (!prevIsNext) e.inEnd = prevs[i], ++e.count;
+  }
+  return e;
+}
 // Greedy insertion in ratio mode goes on until the triangle target or this
 // error (metres: rounding; greedyInsertionMesh refuses bounds under 1e-7).
 constexpr double kGreedyRatioFloor = 1e-6;
@@ -209,6 +233,9 @@ class Simplifier {
   // Setup.
   void initQuadricsAndColors();
   void classifyVertices();
+  // The corners after and before v in each of its triangles, in fan order.
+  void fanCorners(uint32_t v, std::vector<uint32_t>* nexts, std::vector<uint32_t>* prevs) const;
+  mutable std::vector<uint32_t> nextsScratch_, prevsScratch_;
   void segmentPlanarRegions();
   // Topology and geometry tests.
   void ringOf(uint32_t v, std::vector<uint32_t>& out) const;
@@ -419,41 +446,35 @@ void Simplifier::initQuadricsAndColors() {
 // line and it is not a corner; a manifold boundary vertex off the border
 // lines is on a hole outline (kHoleLine: mayRemoveOnto decides, from the
 // outline as it is then); every other vertex is locked.
+void Simplifier::fanCorners(uint32_t v, std::vector<uint32_t>* nexts, std::vector<uint32_t>* prevs) const {
+  nexts->clear();
+  prevs->clear();
+  for (uint32_t t : vt_.of(v)) {
+    const Tri& tr = mesh_.triangles[t];
+    const int k = cornerOf(tr, v);
+    nexts->push_back(tr.v[(k + 1) % 3]);
+    prevs->push_back(tr.v[(k + 2) % 3]);
+  }
+}
+
 void Simplifier::classifyVertices() {
   const std::size_t n = mesh_.positions.size();
   kind_.assign(n, kLocked);
   const double xw = grid_.xs.front(), xe = grid_.xs.back(), yn = grid_.ys.front(), ys = grid_.ys.back();
-  std::vector<uint32_t> nexts, prevs;
+  std::vector<uint32_t>& nexts = nextsScratch_;
+  std::vector<uint32_t>& prevs = prevsScratch_;
   for (uint32_t v = 0; v < n; ++v) {
-    auto tris = vt_.of(v);
-    if (tris.empty()) continue;
-    nexts.clear();
-    prevs.clear();
-    for (uint32_t t : tris) {
-      const Tri& tr = mesh_.triangles[t];
-      const int k = cornerOf(tr, v);
-      nexts.push_back(tr.v[(k + 1) % 3]);
-      prevs.push_back(tr.v[(k + 2) % 3]);
-    }
-    // Pairwise (fans are small): a repeated next or prev is a non-manifold
-    // vertex; a next that is no prev ends a boundary edge v -> next, a prev
-    // that is no next one prev -> v.
+    if (vt_.of(v).empty()) continue;
+    fanCorners(v, &nexts, &prevs);
+    // A repeated next or prev: a non-manifold vertex (pairwise: fans are small).
     const std::size_t d = nexts.size();
     bool repeated = false;
     for (std::size_t i = 0; i < d; ++i)
       for (std::size_t j = i + 1; j < d; ++j) repeated |= (nexts[i] == nexts[j]) | (prevs[i] == prevs[j]);
     if (repeated) continue;  // non-manifold
-    uint32_t outEnd = kNone, inEnd = kNone;  // boundary edges v->outEnd, inEnd->v
-    int boundary = 0;
-    for (std::size_t i = 0; i < d; ++i) {
-      bool nextIsPrev = false, prevIsNext = false;
-      for (std::size_t j = 0; j < d; ++j) {
-        nextIsPrev |= nexts[i] == prevs[j];
-        prevIsNext |= prevs[i] == nexts[j];
-      }
-      if (!nextIsPrev) outEnd = nexts[i], ++boundary;
-      if (!prevIsNext) inEnd = prevs[i], ++boundary;
-    }
+    const FanEnds ends = fanEnds(nexts, prevs);  // boundary edges v -> outEnd, inEnd -> v
+    const uint32_t outEnd = ends.outEnd, inEnd = ends.inEnd;
+    const int boundary = ends.count;
     if (boundary == 0) { kind_[v] = kFree; continue; }
     if (boundary != 2 || outEnd == kNone || inEnd == kNone || !opt_.bordersSlide) continue;
     const Vec3& p = mesh_.positions[v];
@@ -601,25 +622,10 @@ bool Simplifier::mayRemoveOnto(uint32_t r, uint32_t k, int shared) const {
 bool Simplifier::mayShortenOutline(uint32_t r, uint32_t k) const {
   // r's fan is an open chain: its ends are the vertex after r on the
   // boundary edge leaving r and the one before r on the edge entering r.
-  uint32_t outEnd = kNone, inEnd = kNone;
-  int ends = 0;
-  const auto tris = vt_.of(r);
-  auto corner = [&](uint32_t t, int offset) {
-    const Tri& tr = mesh_.triangles[t];
-    const int i = cornerOf(tr, r);
-    return tr.v[(i + offset) % 3];
-  };
-  for (uint32_t t : tris) {
-    const uint32_t next = corner(t, 1), prev = corner(t, 2);
-    bool nextIsPrev = false, prevIsNext = false;
-    for (uint32_t u : tris) {
-      nextIsPrev |= corner(u, 2) == next;
-      prevIsNext |= corner(u, 1) == prev;
-    }
-    if (!nextIsPrev) outEnd = next, ++ends;
-    if (!prevIsNext) inEnd = prev, ++ends;
-  }
-  if (!evenLattice_ || ends != 2 || outEnd == kNone || inEnd == kNone || outEnd == inEnd) return false;
+  fanCorners(r, &nextsScratch_, &prevsScratch_);
+  const FanEnds e = fanEnds(nextsScratch_, prevsScratch_);
+  const uint32_t outEnd = e.outEnd, inEnd = e.inEnd;
+  if (!evenLattice_ || e.count != 2 || outEnd == kNone || inEnd == kNone || outEnd == inEnd) return false;
   if (k != outEnd && k != inEnd) return false;
   const uint32_t pi = ownPixel_[inEnd], pr = ownPixel_[r], po = ownPixel_[outEnd];
   if (pi == kNone || pr == kNone || po == kNone) return false;
