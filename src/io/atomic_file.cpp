@@ -9,31 +9,52 @@
 
 namespace landmesh {
 
-Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data) {
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path path, const std::filesystem::path& tmpDir)
+    : path_(std::move(path)) {
   static std::atomic<unsigned long> counter{0};
-  const std::filesystem::path tmp =
-      tmpDir / (path.filename().string() + "." + std::to_string(::getpid()) + "." + std::to_string(counter++) + ".tmp");
-  auto fail = [&](const char* what, int err) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    return Status::runtime(std::string("cannot write ") + path.string() + ": " + what + ": " + std::strerror(err));
-  };
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return fail("open", errno);
-  const std::size_t written = data.empty() ? 0 : std::fwrite(data.data(), 1, data.size(), f);
-  int err = errno;
-  if (written != data.size()) {
-    std::fclose(f);
-    return fail("write", err ? err : EIO);
-  }
-  if (std::fflush(f) != 0) {
-    err = errno;
-    std::fclose(f);
-    return fail("flush", err);
-  }
+  tmp_ = tmpDir / (path_.filename().string() + "." + std::to_string(::getpid()) + "." + std::to_string(counter++) + ".tmp");
+  file_ = std::fopen(tmp_.c_str(), "wb");
+  if (!file_) status_ = fail("open", errno);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (committed_) return;
+  if (file_) std::fclose(file_);
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+}
+
+Status AtomicFileWriter::fail(const char* what, int err) {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ec;
+  std::filesystem::remove(tmp_, ec);
+  status_ = Status::runtime(std::string("cannot write ") + path_.string() + ": " + what + ": " + std::strerror(err ? err : EIO));
+  return status_;
+}
+
+Status AtomicFileWriter::append(std::string_view data) {
+  if (!status_.isOk() || data.empty()) return status_;
+  errno = 0;
+  if (std::fwrite(data.data(), 1, data.size(), file_) != data.size()) return fail("write", errno);
+  return status_;
+}
+
+Status AtomicFileWriter::commit() {
+  if (!status_.isOk()) return status_;
+  if (std::fflush(file_) != 0) return fail("flush", errno);
+  std::FILE* f = file_;
+  file_ = nullptr;
   if (std::fclose(f) != 0) return fail("close", errno);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) return fail("rename", errno);
-  return Status::ok();
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) return fail("rename", errno);
+  committed_ = true;
+  return status_;
+}
+
+Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data) {
+  AtomicFileWriter w(path, tmpDir);
+  LANDMESH_RETURN_IF_ERROR(w.append(data));
+  return w.commit();
 }
 
 uint64_t checksum64(std::string_view data) {

@@ -25,14 +25,11 @@
 #include <oneapi/tbb/info.h>
 
 #include <malloc.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -109,24 +106,15 @@ void keepTileBuffersInProcess() {
 // the encoding runs beside the tiles still in the graph instead of alone
 // after the last one (a 2048 x 2048 preview: 0.22 s). Rows are fed in order
 // to one encoder, so the file is the same whatever the finish order, the
-// thread count or a resume. The encoded bytes go to a temporary file in
-// DIR/.landmesh/tmp band by band (memory: one band), renamed to preview.png
-// when the run is complete, removed otherwise. Called from one thread at a
-// time (the graph's serial done node, and before and after the graph).
+// thread count or a resume. The encoded bytes go band by band (memory: one
+// band) to an AtomicFileWriter, committed as preview.png when the run is
+// complete, its temporary file removed otherwise. Called from one thread at
+// a time (the graph's serial done node, and before and after the graph).
 class PreviewStream {
  public:
   explicit PreviewStream(const RunContext& ctx)
-      : ctx_(ctx),
-        done_(static_cast<std::size_t>(ctx.plan.Nh), 0),
-        tmp_(ctx.tmpDir / ("preview.png." + std::to_string(::getpid()) + ".stream.tmp")) {
+      : ctx_(ctx), done_(static_cast<std::size_t>(ctx.plan.Nh), 0), file_(ctx.outDir / "preview.png", ctx.tmpDir) {
     status_ = encoder_.begin(ctx.preview.width, ctx.preview.height);
-  }
-  PreviewStream(const PreviewStream&) = delete;
-  PreviewStream& operator=(const PreviewStream&) = delete;
-  ~PreviewStream() {
-    if (file_) std::fclose(file_);
-    std::error_code ec;
-    if (opened_) std::filesystem::remove(tmp_, ec);
   }
   void tileDone(TileKey k) {
     if (k.row < 0 || k.row >= ctx_.plan.Nh) return;
@@ -134,44 +122,22 @@ class PreviewStream {
     while (nextTileRow_ < ctx_.plan.Nh && done_[static_cast<std::size_t>(nextTileRow_)] == ctx_.plan.Nw)
       emitTileRow(nextTileRow_++);
   }
-  // The remaining rows (black below the last tile row's band); the file
-  // renamed to `path`.
-  Status finishAs(const std::filesystem::path& path) {
+  // The remaining rows (black below the last tile row's band), and
+  // preview.png committed.
+  Status finish() {
     while (nextTileRow_ < ctx_.plan.Nh) emitTileRow(nextTileRow_++);
     emitBlackUpTo(ctx_.preview.height);
-    std::string tail;
-    if (status_.isOk()) status_ = encoder_.finish(&tail);
-    if (status_.isOk()) write(tail);
-    if (!status_.isOk()) return status_;
-    std::FILE* f = file_;
-    file_ = nullptr;
-    if (std::fflush(f) != 0 || std::fclose(f) != 0) return Status::runtime(failure(path, "close", errno));
-    if (std::rename(tmp_.c_str(), path.c_str()) != 0) return Status::runtime(failure(path, "rename", errno));
-    opened_ = false;
-    return Status::ok();
+    if (status_.isOk()) status_ = encoder_.finish(&bytes_);
+    if (status_.isOk()) status_ = file_.append(bytes_);
+    if (status_.isOk()) status_ = file_.commit();
+    return status_;
   }
 
  private:
-  static std::string failure(const std::filesystem::path& path, const char* what, int err) {
-    return "cannot write " + path.string() + ": " + what + ": " + std::strerror(err ? err : EIO);
-  }
-  void write(const std::string& bytes) {
-    if (!status_.isOk() || bytes.empty()) return;
-    if (!file_) {
-      file_ = std::fopen(tmp_.c_str(), "wb");
-      if (!file_) {
-        status_ = Status::runtime(failure(tmp_, "open", errno));
-        return;
-      }
-      opened_ = true;
-    }
-    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
-      status_ = Status::runtime(failure(tmp_, "write", errno));
-  }
   void addRows(int count) {
     if (status_.isOk()) status_ = encoder_.addRows(band_.data(), count);
     encoder_.takeBytes(&bytes_);
-    write(bytes_);
+    if (status_.isOk()) status_ = file_.append(bytes_);
   }
   void emitBlackUpTo(int row) {
     if (row <= nextPixelRow_ || !status_.isOk()) return;
@@ -210,10 +176,8 @@ class PreviewStream {
   std::vector<uint8_t> band_;
   std::string bytes_;
   PngRowEncoder encoder_;
+  AtomicFileWriter file_;
   Status status_;
-  std::filesystem::path tmp_;
-  std::FILE* file_ = nullptr;
-  bool opened_ = false;  // tmp_ exists
 };
 
 // The context of 3D Tiles parent level L: tiles 2^L times larger in ground
@@ -622,7 +586,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
     if (!s.isOk()) totals.fatal(s);
   }
   if (complete && totals.fatalStatus().isOk()) {
-    Status s = preview.finishAs(ctx.outDir / "preview.png");
+    Status s = preview.finish();
     if (!s.isOk()) totals.fatal(s);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

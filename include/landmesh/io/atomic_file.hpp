@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -12,9 +13,29 @@
 
 namespace landmesh {
 
-// Writes `data` to `tmpDir/<name>.<unique>.tmp`, then renames it to `path`
-// (same file system). kRuntime naming `path` on any failure (open, short
-// write, disk full, rename); the temporary file is removed then.
+// A file written in pieces under `tmpDir/<name>.<unique>.tmp` and renamed
+// to `path` (same file system) by commit(); destroyed uncommitted, it
+// removes the temporary file. Every failure (open, short write, disk full,
+// close, rename) is kRuntime naming `path`, and sticks: later calls return
+// it, and the temporary file is removed.
+class AtomicFileWriter {
+ public:
+  AtomicFileWriter(std::filesystem::path path, const std::filesystem::path& tmpDir);
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  ~AtomicFileWriter();
+  Status append(std::string_view data);
+  Status commit();
+
+ private:
+  Status fail(const char* what, int err);
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+  Status status_;
+  bool committed_ = false;
+};
+
+// Writes `data` to `path` through an AtomicFileWriter.
 Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data);
 
 // A fast 64-bit checksum of `data` (not cryptographic): detects truncated,

@@ -68,7 +68,6 @@ class PngRowEncoder {
   void takeBytes(std::string* out);
   // Once every row is in: the file's (remaining) bytes.
   Status finish(std::string* png);
-  int rowsAdded() const { return added_; }
 
  private:
   Status fail(const std::string& why);
