@@ -170,12 +170,16 @@ Row runOne(const Input& in, const std::string& method, int repeat, F&& simplify)
   TileMesh out;
   double best = 1e30, bestCpu = 1e30, peakMb = 0;
   for (int r = 0; r < repeat; ++r) {
+    // The grid mesh is copied, and the last result freed, before the clock
+    // starts; a method that does not take the copy leaves it to be freed
+    // after the clock stops (landmesh reads the grid, not its mesh).
     TileMesh copy = grid;
+    out = TileMesh{};
     resetPeakRss();
     const double before = procStatusMb("VmRSS:");
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = threadCpuSeconds();
-    out = simplify(in.grid, std::move(copy));
+    out = simplify(in.grid, copy);
     bestCpu = std::min(bestCpu, threadCpuSeconds() - c0);
     if (r == 0) peakMb = std::max(0.0, procStatusMb("VmHWM:") - before);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -296,31 +300,31 @@ int main(int argc, char** argv) {
     improved.refitBorderHeights = true;
     std::snprintf(label, sizeof label, "landmesh ratio %.3g", ratio);
     if (wanted("ratio"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, improved); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh&) { return simplifyGrid(g, improved); }));
     SimplifyOptions plain = improved;
     plain.method = SimplifyMethod::kPlainHeap;
     if (wanted("plain"))
-      rows.push_back(runOne(in, "plain heap QEM", repeat, [&](const HeightGrid& g, TileMesh m) { return simplifyTile(g, std::move(m), plain); }));
+      rows.push_back(runOne(in, "plain heap QEM", repeat, [&](const HeightGrid& g, TileMesh& m) { return simplifyTile(g, std::move(m), plain); }));
     if (wanted("meshopt"))
-      rows.push_back(runOne(in, "meshopt_simplify", repeat, [&](const HeightGrid&, TileMesh m) { return meshoptSimplify(m, ratio); }));
+      rows.push_back(runOne(in, "meshopt_simplify", repeat, [&](const HeightGrid&, TileMesh& m) { return meshoptSimplify(m, ratio); }));
     SimplifyOptions bounded;
     bounded.maxError = maxError;
     bounded.refitBorderHeights = true;
     std::snprintf(label, sizeof label, "landmesh max-error %.3g", maxError);
     if (wanted("maxerror"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, bounded); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh&) { return simplifyGrid(g, bounded); }));
     // --simplify-method greedy: greedy insertion alone (the bulk stage of the
     // improved method), at the same bound and budget.
     SimplifyOptions greedy = bounded;
     greedy.method = SimplifyMethod::kGreedy;
     std::snprintf(label, sizeof label, "greedy max-error %.3g", maxError);
     if (wanted("greedy"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, greedy); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh&) { return simplifyGrid(g, greedy); }));
     SimplifyOptions greedyRatio = improved;
     greedyRatio.method = SimplifyMethod::kGreedy;
     std::snprintf(label, sizeof label, "greedy ratio %.3g", ratio);
     if (wanted("greedyratio"))
-      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh) { return simplifyGrid(g, greedyRatio); }));
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh&) { return simplifyGrid(g, greedyRatio); }));
   }
 
   std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %8s %10s %8s\n", "input", "method", "tris in", "tris out", "RMSE m",

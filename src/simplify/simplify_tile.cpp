@@ -1298,20 +1298,6 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   return true;
 }
 
-// Whether the step dz leaves every pixel (r[i], l[i]) of a fan within cap,
-// |r - dz l| <= cap, with a relative margin that rounding cannot cross: then
-// dz lies inside every pixel's interval [(r - cap) / l, (r + cap) / l] as
-// refitHeights computes them, and its clamp would leave dz as it is (the
-// same result without two divisions per pixel). Pixels with l == 0 do not
-// constrain the step.
-static bool stepWithinCap(const double* r, const double* l, std::size_t n, double dz, double cap) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const double m = dz * l[i];
-    if (l[i] != 0 && !(std::fabs(r[i] - m) <= cap - 1e-12 * (std::fabs(r[i]) + cap + std::fabs(m)))) return false;
-  }
-  return true;
-}
-
 // Gauss-Seidel on the least-squares heights: for a vertex v (which ones:
 // refitsHeightOf) the mesh over its fan is
 // z_mesh + dz * lambda_v (lambda_v the hat function of v: 1 at v, 0 at its
@@ -1355,21 +1341,8 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
           const float* zr = grid_.z.data() + std::size_t(row) * grid_.width;
           const std::size_t need = m + std::size_t(colHi - colLo + 1);
           if (refitR_.size() < need) refitR_.resize(2 * need), refitL_.resize(2 * need);
-          double* R = refitR_.data();
-          double* L = refitL_.data();
-          double ll = sumLL, lr = sumLR, wr = worst;  // the same sums, in registers
-          std::size_t k = m;
-          for (int col = colLo; col <= colHi; ++col) {
-            const float z = zr[col];
-            if (std::isnan(z)) continue;
-            const double x = xs[col];
-            const double l = lambda.at(x, y), r = double(z) - plane.at(x, y);
-            ll += l * l;
-            lr += l * r;
-            wr = std::max(wr, std::fabs(r));
-            R[k] = r, L[k] = l, ++k;
-          }
-          sumLL = ll, sumLR = lr, worst = wr, m = k;
+          m = rowRefitTerms(xs, zr, colLo, colHi, lambda, plane, y, refitR_.data(), refitL_.data(), m, &sumLL, &sumLR,
+                            &worst);
         }
       }
       if (!(sumLL > 1e-12)) continue;
@@ -1380,17 +1353,14 @@ void Simplifier::refitHeights(int passes, double growth, double limit) {
       // A fan already beyond `limit` (the error bound's margin) is left as it is.
       if (worst > limit) continue;
       const double cap = std::min(growth * worst, limit);
-      const double* R = refitR_.data();
-      const double* L = refitL_.data();
-      if (!stepWithinCap(R, L, m, dz, cap)) {
-        double lo = -kInf, hi = kInf;
-        for (std::size_t i = 0; i < m; ++i) {
-          const double r = R[i], l = L[i];
-          if (l == 0) continue;  // (l < 0: a centre just outside, taken by the rasteriser's slack)
-          const double b1 = (r - cap) / l, b2 = (r + cap) / l;
-          lo = std::max(lo, std::min(b1, b2));
-          hi = std::min(hi, std::max(b1, b2));
-        }
+      // When dz keeps every pixel within the cap with a margin rounding
+      // cannot cross, it lies inside every pixel's interval and the clamp
+      // would leave it as it is (no division per pixel). Pixels with l == 0
+      // do not constrain the step (l < 0: a centre just outside, taken by
+      // the rasteriser's slack).
+      if (!refitStepWithinCap(refitR_.data(), refitL_.data(), m, dz, cap)) {
+        double lo, hi;
+        refitStepInterval(refitR_.data(), refitL_.data(), m, cap, &lo, &hi);
         dz = std::clamp(dz, std::min(lo, 0.0), std::max(hi, 0.0));
       }
       // Steps under a nanometre are rounding (an exact fit, a bound of 0):
