@@ -306,6 +306,18 @@ class Simplifier {
   };
   std::vector<uint32_t> triStamp_;
   std::vector<FlipRefusal> flipRefusals_;  // per triangle edge, 3 t + e
+  // flipPass skips a triangle none of whose corners saw a triangle change
+  // since its last visit: every edge of it would be refused again as it was
+  // (the refusals above, locked corners, an edge whose other side or
+  // diagonal is as it was), without a side effect. flipClock_ orders the
+  // visits and the changes (noteChanged, with every bump of triStamp_).
+  std::vector<uint64_t> vertexChangedAt_, triVisitedAt_;
+  uint64_t flipClock_ = 1;
+  void noteChanged(uint32_t t) {
+    ++triStamp_[t];
+    const uint64_t now = ++flipClock_;
+    for (uint32_t v : mesh_.triangles[t].v) vertexChangedAt_[v] = now;
+  }
   void refitHeights(int passes, double growth, double limit);
   int64_t trianglesInRegion_ = 0;  // the grid triangles the ratio target is a share of
   bool targetReached() const { return keptEstimate_ <= targetTriangles_; }
@@ -939,7 +951,7 @@ void Simplifier::collapse(const Plan& p) {
   // The triangles that died are still listed by the apices of the edge.
   ringOf(k, ringC_);  // uses the old list of k: the apices are in it
   vt_.assign(k, listScratch_);
-  for (uint32_t t : listScratch_) triError_[t] = TriError{}, ++triStamp_[t];
+  for (uint32_t t : listScratch_) triError_[t] = TriError{}, noteChanged(t);
   for (uint32_t w : ringC_) {
     if (w == r) continue;
     bool stale = false;
@@ -1211,11 +1223,18 @@ bool Simplifier::errorOf(const Vec3& a, const Vec3& b, const Vec3& c, double lim
 int64_t Simplifier::flipPass() {
   int64_t flips = 0;
   const uint32_t nt = static_cast<uint32_t>(mesh_.triangles.size());
-  for (uint32_t t1 = 0; t1 < nt; ++t1)
+  for (uint32_t t1 = 0; t1 < nt; ++t1) {
+    if (!triAlive_[t1]) continue;
+    const Tri& tr = mesh_.triangles[t1];
+    const uint64_t seen = triVisitedAt_[t1];
+    if ((vertexChangedAt_[tr.v[0]] < seen) & (vertexChangedAt_[tr.v[1]] < seen) & (vertexChangedAt_[tr.v[2]] < seen))
+      continue;
+    triVisitedAt_[t1] = ++flipClock_;
     for (int e = 0; e < 3; ++e) {
       if (!triAlive_[t1]) break;
       flips += tryFlip(t1, e);
     }
+  }
   return flips;
 }
 
@@ -1281,8 +1300,8 @@ bool Simplifier::tryFlip(uint32_t t1, int e) {
   if (countRegion_) addKept(t1, +1), addKept(t2, +1);
   triError_[t1] = n1;
   triError_[t2] = n2;
-  ++triStamp_[t1];
-  ++triStamp_[t2];
+  noteChanged(t1);
+  noteChanged(t2);
   auto relist = [&](uint32_t v, uint32_t drop, uint32_t add) {
     listScratch_.clear();
     for (uint32_t t : vt_.of(v))
@@ -1521,6 +1540,9 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   for (uint32_t t = 0; t < mesh_.triangles.size(); ++t) addKept(t, +1);
   triError_.assign(mesh_.triangles.size(), TriError{});
   triStamp_.assign(mesh_.triangles.size(), 0);
+  flipClock_ = 1;
+  vertexChangedAt_.assign(n, 1);
+  triVisitedAt_.assign(mesh_.triangles.size(), 0);
   flipRefusals_.assign(3 * mesh_.triangles.size(), FlipRefusal{});
   flipped_.assign(n, 0);
   witness_.assign(n, kNone);
