@@ -49,17 +49,19 @@ TEST(SimplifyEdgeFlips, TownWindowKeepsGuaranteesWithFewerTriangles) {
   }
 }
 
-// In ratio mode the flips lower the RMSE at the same triangle count, and
-// the maximum stays about where it was (this window: RMSE 0.0706 -> 0.0685
-// m, max 0.516 -> 0.547 m; the 512^2 benchmark tile at 0.5 %: RMSE 0.087
-// -> 0.074 m, max 0.88 -> 0.85 m).
+// In ratio mode the flip rounds after a stage lower the RMSE at the same
+// triangle count, and the maximum does not grow (this window at 0.4 %,
+// session 15: 520 triangles, RMSE 0.0799 -> 0.0756 m, max 1.355 -> 0.854
+// m). At 1 % the first stage reaches the target and no round runs.
 TEST(SimplifyEdgeFlips, RatioModeErrorDoesNotGrow) {
   const HeightGrid g = townWindow(256, 0.0);
   const TileMesh in = buildGridMesh(g);
   SimplifyOptions o;
-  o.ratio = 0.01;
-  const TileMesh out = simplifyTile(g, in, o);
+  o.ratio = 0.004;
+  SimplifyStats stats;
+  const TileMesh out = simplifyTile(g, in, o, &stats);
   expectTileInvariants(in, out, g);
+  EXPECT_GT(stats.edgeFlips, 0) << "no flip round ran: the comparison below would compare a result with itself";
   o.ratioFlipCycles = 0;
   o.bulkFlipPasses = 0;
   const TileMesh plain = simplifyTile(g, in, o);

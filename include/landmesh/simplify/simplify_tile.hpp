@@ -133,9 +133,16 @@ struct SimplifyOptions {
   // 0.25 s: one round by default.)
   int flipPasses = 1;
   // Ratio mode: flip passes over the bulk stage's (Delaunay) mesh before the
-  // first heap stage. (Town 512^2 at 0.5 %: RMSE 0.180 -> 0.145 m at the
-  // same time; the real DSMs' RMSE within +-1 %.)
-  int bulkFlipPasses = 3;
+  // first heap stage. Off since session 15: with the exact heap trying every
+  // placement (session 11) they no longer pay. Three passes against none, at
+  // budgets of 0.2 / 0.5 / 1 / 2 % on the five benchmark inputs: the
+  // simplify step 20-46 % slower, the RMSE within -10 .. +11 % either way
+  // (town 0.5 %: 0.107 -> 0.108 m; Bresse filled 0.5 %: 1.121 -> 1.015 m,
+  // 1 %: 0.835 -> 0.790; Montpellier filled 0.2 %: 2.271 -> 2.472); the
+  // 6000 x 6000 town at 0.5 % end to end 5.79 -> 6.92 s, RMSE 0.154 ->
+  // 0.160 m. (When they were added, with the heap of then: town 0.5 % RMSE 0.180 ->
+  // 0.145 m at the same time.)
+  int bulkFlipPasses = 0;
   int flipCycles = 1;
   int ratioFlipCycles = 3;
   double flipMinGain = 0.01;
