@@ -134,14 +134,14 @@ struct SimplifyOptions {
   int flipPasses = 1;
   // Ratio mode: flip passes over the bulk stage's (Delaunay) mesh before the
   // first heap stage. Off since session 15: with the exact heap trying every
-  // placement (session 11) they no longer pay. Three passes against none, at
+  // placement (session 11) they no longer pay. From three passes to none, at
   // budgets of 0.2 / 0.5 / 1 / 2 % on the five benchmark inputs: the
-  // simplify step 20-46 % slower, the RMSE within -10 .. +11 % either way
-  // (town 0.5 %: 0.107 -> 0.108 m; Bresse filled 0.5 %: 1.121 -> 1.015 m,
-  // 1 %: 0.835 -> 0.790; Montpellier filled 0.2 %: 2.271 -> 2.472); the
-  // 6000 x 6000 town at 0.5 % end to end 5.79 -> 6.92 s, RMSE 0.154 ->
-  // 0.160 m. (When they were added, with the heap of then: town 0.5 % RMSE 0.180 ->
-  // 0.145 m at the same time.)
+  // simplify step 6-46 % faster, the RMSE -11 .. +11 % either way (town 0.5
+  // %: 0.108 -> 0.107 m; Bresse filled 0.5 %: 1.015 -> 1.121 m, 1 %: 0.790
+  // -> 0.835; Montpellier filled 0.2 %: 2.472 -> 2.271); the 6000 x 6000
+  // town at 0.5 % end to end 7.40-7.60 -> 6.60-6.84 s, RMSE 0.160 -> 0.154
+  // m. (When they were added, with the heap of then: town 0.5 % RMSE 0.180
+  // -> 0.145 m at the same time.)
   int bulkFlipPasses = 0;
   int flipCycles = 1;
   int ratioFlipCycles = 3;
