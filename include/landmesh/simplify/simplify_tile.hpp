@@ -114,10 +114,21 @@ struct SimplifyOptions {
   // every placement: at 0.5 % RMSE Bresse 1.215 -> 1.151 m, Montpellier
   // 2.229 -> 2.146, Montpellier filled 1.986 -> 1.946, Bresse filled 0.990
   // -> 1.015, town 0.074 -> 0.108; the real DSMs 1.4-1.6 times as fast.
+  // 1.0 -> 0.8 m in session 15 (without the bulk flip passes), one of the
+  // ratio stages' bounds (0.05 m doubled: 0.4, 0.8, 1.6, ...): the first
+  // heap stage then runs at the bulk stage's own bound, where the plans'
+  // unchanged triangles need no check. At 0.5 % the town 0.056 -> 0.040 s,
+  // RMSE 0.107 -> 0.097 m, max 1.38 -> 0.96 m; Bresse 1.157 -> 1.154,
+  // Bresse filled 1.121 -> 1.054, Montpellier 2.160 -> 2.249, Montpellier
+  // filled 1.925 -> 1.970 m, each 2-6 % faster; at 0.2 / 1 / 2 % the RMSE
+  // -11 .. +6 % and the time -7 .. +10 %; the 6000 x 6000 town end to end
+  // at 0.5 % 5.90 -> 5.54 s (RMSE 0.154 both), at 1 % RMSE 0.083 -> 0.077 m.
+  // (0.4 and 0.6 m: the town's RMSE 0.061 / 0.067 m but the real DSMs 1.4-1.7
+  // times as slow; 1.6 m: the town at 0.137 m.)
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
   double predecimateFraction = 1.0;
-  double predecimateRatioError = 1.0;       // metres
+  double predecimateRatioError = 0.8;       // metres
   double predecimateColorTolerance = 0.15;  // per RGB channel, [0, 1]
   // Error-driven edge flips (kImproved only): a pass over the interior
   // edges flips every edge whose two triangles form a convex quadrilateral
