@@ -82,7 +82,7 @@ class Refiner {
   }
 
   // The worst violating pixel centre of triangle t that was not inserted
-  // (or found unfixable) before, if any. Each pixel is tried at most once,
+  // (or found unfixable) before, if any. Each pixel is tried at most twice,
   // which bounds the work by the pixel count whatever the input.
   bool worstViolation(uint32_t t, int* col, int* row) const {
     const Tri& tri = mesh_.triangles[t];
@@ -94,7 +94,7 @@ class Refiner {
     forEachPixelInTriangle(grid_, frame_, a, b, c, [&](int i, int j) {
       const float z = grid_.z[grid_.index(i, j)];
       const double x = grid_.xs[i], y = grid_.ys[j];
-      if (std::isnan(z) || tried_[grid_.index(i, j)] || x < region_.xmin || x > region_.xmax || y < region_.ymin ||
+      if (std::isnan(z) || (tried_[grid_.index(i, j)] & 1) || x < region_.xmin || x > region_.xmax || y < region_.ymin ||
           y > region_.ymax)
         return true;
       const double d = std::fabs(plane.at(x, y) - z);
@@ -107,7 +107,7 @@ class Refiner {
   void refineTriangle(uint32_t t) {
     int col = 0, row = 0;
     if (!worstViolation(t, &col, &row)) return;
-    tried_[grid_.index(col, row)] = 1;
+    tried_[grid_.index(col, row)] |= 1;
     const Tri tri = mesh_.triangles[t];
     Vec3 p{grid_.xs[col], grid_.ys[row], static_cast<double>(grid_.z[grid_.index(col, row)])};
     const Vec3* v[3] = {&mesh_.positions[tri.v[0]], &mesh_.positions[tri.v[1]], &mesh_.positions[tri.v[2]]};
@@ -144,7 +144,7 @@ class Refiner {
       splitInThree(t, p);
       return;
     }
-    splitEdge(t, onEdge, p);
+    splitEdge(t, onEdge, p, grid_.index(col, row));
   }
 
   // Replaces triangle t by three around p, which lies strictly inside it.
@@ -157,9 +157,12 @@ class Refiner {
     newTriangle(tri.v[2], tri.v[0], n);
   }
 
-  // Splits edge e of triangle t (and of its neighbour across it) at p,
-  // which is projected onto the edge.
-  void splitEdge(uint32_t t, int e, Vec3 p) {
+  // Splits edge e of triangle t (and of its neighbour across it) at p, the
+  // centre of grid pixel `pixel`, which is projected onto the edge when it
+  // cannot stay at the centre; the pixel is then tried again (off the new
+  // vertex by up to snap_, its error may still exceed the bound: the next
+  // try reports it unfixable).
+  void splitEdge(uint32_t t, int e, Vec3 p, std::size_t pixel) {
     const Tri tri = mesh_.triangles[t];
     const uint32_t a = tri.v[e], b = tri.v[(e + 1) % 3], c = tri.v[(e + 2) % 3];
     const Vec3 &pa = mesh_.positions[a], &pb = mesh_.positions[b];
@@ -205,6 +208,15 @@ class Refiner {
         return;
       }
     }
+    // A boundary edge (nothing across, it cannot move) with p just inside
+    // t: p at its centre, three triangles as above.
+    if (across == owner_.end()) {
+      const Vec3& pc = mesh_.positions[c];
+      if (orient2d(pa, pb, p) > 0 && orient2d(pb, pc, p) > 0 && orient2d(pc, pa, p) > 0) {
+        splitInThree(t, p);
+        return;
+      }
+    }
     p.x = pa.x + s * ex;
     p.y = pa.y + s * ey;
     if (ex == 0) p.x = pa.x;  // keep axis-parallel edges exactly on their line
@@ -214,6 +226,7 @@ class Refiner {
       queue_.push_back(t);
       return;
     }
+    if (tried_[pixel] == 1) tried_[pixel] = 2;  // once more (once), now that a vertex stands beside it
     const uint32_t n = addVertex(p);
     unindexTriangle(t);
     if (across != owner_.end()) {
@@ -236,7 +249,9 @@ class Refiner {
   Rect region_;
   double maxError_;
   double snap_;
-  std::vector<uint8_t> tried_;  // per grid pixel: inserted or found unfixable
+  // Per grid pixel: 0 not tried, 1 tried (inserted or found unfixable), 2
+  // to be tried once more (a vertex put beside it), 3 tried twice.
+  std::vector<uint8_t> tried_;
   std::unordered_map<uint64_t, uint32_t> owner_;  // directed edge -> triangle
   // Exact (x, y) of every vertex (z = 0).
   static Vec3 xyKey(const Vec3& p) { return {p.x, p.y, 0}; }

@@ -121,6 +121,39 @@ TEST(RefineToMaxError, LeavesAGoodMeshAlone) {
   EXPECT_EQ(m, copy);
 }
 
+// The same beside a boundary edge, where no triangle lies across (fuzzer
+// finding in a 3D Tiles parent: a window border or hole outline of its
+// welded children). Inside the triangle by a fraction of a micrometre, the
+// centre itself becomes a vertex; beyond the edge (still within the
+// rasteriser's slack) the edge cannot move, the vertex goes onto it, and
+// when its centre is then still off by more than the bound it is reported
+// unfixable instead of passing for fixed.
+TEST(RefineToMaxError, PixelBesideABoundaryEdgeIsFixedOrReported) {
+  for (const double offset : {+5e-7, -5e-7}) {  // the centre inside / beyond edge 0 -> 1
+    SCOPED_TRACE("offset " + std::to_string(offset));
+    HeightGrid g;
+    g.width = g.height = 10;
+    for (int i = 0; i < g.width; ++i) g.xs.push_back(i + 0.5);
+    for (int j = 0; j < g.height; ++j) g.ys.push_back(g.height - j - 0.5);
+    g.z.assign(100, 0.0f);
+    g.z[g.index(4, 8)] = 1.0e5f;  // centre (4.5, 1.5)
+    TileMesh m;
+    // One triangle; its south edge runs at y = 1.5 - offset, past the spike.
+    m.positions = {{0.5, 1.5 - offset, 0}, {9.5, 1.5 - offset, 0}, {4.5, 9.5, 0}};
+    m.triangles = {{{0, 1, 2}}};
+    const Rect region{0, 0, 10, 10};
+    const RefineStats stats = refineToMaxError(m, g, region, 0.001);
+    const VerticalError e = measureVerticalError(m, g, region);
+    if (offset > 0) {
+      EXPECT_EQ(stats.unfixable, 0);
+      EXPECT_LE(e.max, 0.001 + 1e-9);
+    } else {
+      EXPECT_TRUE(stats.unfixable > 0 || e.max <= 0.001 + 1e-9) << "max " << e.max << " with nothing reported";
+    }
+    for (const Tri& t : m.triangles) EXPECT_GT(orient2d(m.positions[t.v[0]], m.positions[t.v[1]], m.positions[t.v[2]]), 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace landmesh
 
