@@ -26,6 +26,18 @@ HeightGrid bumpyGrid(int w, int h, unsigned seed) {
   return g;
 }
 
+// 10 x 10 pixels of 1 m, flat at 0 but for one spike of height z at
+// (col, row).
+HeightGrid spikeGrid(int col, int row, float z) {
+  HeightGrid g;
+  g.width = g.height = 10;
+  for (int i = 0; i < g.width; ++i) g.xs.push_back(i + 0.5);
+  for (int j = 0; j < g.height; ++j) g.ys.push_back(g.height - j - 0.5);
+  g.z.assign(100, 0.0f);
+  g.z[g.index(col, row)] = z;
+  return g;
+}
+
 // Two triangles over the whole grid: far from the bumpy surface.
 TileMesh coarseMesh(const HeightGrid& g) {
   TileMesh m;
@@ -131,12 +143,7 @@ TEST(RefineToMaxError, LeavesAGoodMeshAlone) {
 TEST(RefineToMaxError, PixelBesideABoundaryEdgeIsFixedOrReported) {
   for (const double offset : {+5e-7, -5e-7}) {  // the centre inside / beyond edge 0 -> 1
     SCOPED_TRACE("offset " + std::to_string(offset));
-    HeightGrid g;
-    g.width = g.height = 10;
-    for (int i = 0; i < g.width; ++i) g.xs.push_back(i + 0.5);
-    for (int j = 0; j < g.height; ++j) g.ys.push_back(g.height - j - 0.5);
-    g.z.assign(100, 0.0f);
-    g.z[g.index(4, 8)] = 1.0e5f;  // centre (4.5, 1.5)
+    const HeightGrid g = spikeGrid(4, 8, 1.0e5f);  // centre (4.5, 1.5)
     TileMesh m;
     // One triangle; its south edge runs at y = 1.5 - offset, past the spike.
     m.positions = {{0.5, 1.5 - offset, 0}, {9.5, 1.5 - offset, 0}, {4.5, 9.5, 0}};
@@ -189,12 +196,7 @@ TEST(RefineToMaxError, TerminatesWithKilometrePixelsAndATightBound) {
 // the centre, and on a steep surface that left the centre far outside the
 // bound. It is inserted at the centre itself, joined to the four corners.
 TEST(RefineToMaxError, PixelBesideAnEdgeIsInsertedAtItsCentre) {
-  HeightGrid g;
-  g.width = g.height = 10;
-  for (int i = 0; i < g.width; ++i) g.xs.push_back(i + 0.5);
-  for (int j = 0; j < g.height; ++j) g.ys.push_back(g.height - j - 0.5);
-  g.z.assign(100, 0.0f);
-  g.z[g.index(2, 7)] = 1.0e6f;  // centre (2.5, 2.5)
+  const HeightGrid g = spikeGrid(2, 7, 1.0e6f);  // centre (2.5, 2.5)
   TileMesh m;
   // The diagonal a-c passes 2e-7 m above (2.5, 2.5).
   m.positions = {{0.5, 0.5, 0}, {9.5, 0.5, 0}, {9.5, 9.5 + 9e-7, 0}, {0.5, 9.5, 0}};
