@@ -1570,7 +1570,12 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
   if (opt_.method == SimplifyMethod::kPlainHeap) {
     bounds.push_back(ratioMode ? kInf : opt_.maxError);
   } else if (ratioMode) {
-    for (double b = 0.05; b < 200; b *= 2) bounds.push_back(b);
+    // Doubling bounds from the bulk stage's own when it ran: the first heap
+    // stage then checks no plan's unchanged triangles (every live one meets
+    // it); from 0.05 m otherwise.
+    double first = stats_.trianglesAfterPredecimation > 0 ? opt_.predecimateRatioError : 0.05;
+    if (!(first > 0)) first = 0.05;
+    for (double b = first; b < 200; b *= 2) bounds.push_back(b);
     bounds.push_back(kInf);
   } else {
     for (int k = 2; k >= 0; --k) bounds.push_back(opt_.maxError * std::pow(2.0, -k));

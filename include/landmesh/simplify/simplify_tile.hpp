@@ -114,10 +114,12 @@ struct SimplifyOptions {
   // every placement: at 0.5 % RMSE Bresse 1.215 -> 1.151 m, Montpellier
   // 2.229 -> 2.146, Montpellier filled 1.986 -> 1.946, Bresse filled 0.990
   // -> 1.015, town 0.074 -> 0.108; the real DSMs 1.4-1.6 times as fast.
-  // 1.0 -> 0.8 m in session 15 (without the bulk flip passes), one of the
-  // ratio stages' bounds (0.05 m doubled: 0.4, 0.8, 1.6, ...): the first
-  // heap stage then runs at the bulk stage's own bound, where the plans'
-  // unchanged triangles need no check. At 0.5 % the town 0.056 -> 0.040 s,
+  // Ratio mode's heap stages run at this bound and its doublings (0.8, 1.6,
+  // 3.2, ... m): the first at the bulk stage's own bound, where the plans'
+  // unchanged triangles need no check. 1.0 -> 0.8 m in session 15 (without
+  // the bulk flip passes; the stages were then 0.05 m doubled, 0.8 m one of
+  // them, 1.0 m not: a first stage at 0.8 m over a mesh up to 1.0 m off).
+  // At 0.5 % the town 0.056 -> 0.040 s,
   // RMSE 0.107 -> 0.097 m, max 1.38 -> 0.96 m; Bresse 1.157 -> 1.154,
   // Bresse filled 1.121 -> 1.054, Montpellier 2.160 -> 2.249, Montpellier
   // filled 1.925 -> 1.970 m, each 2-6 % faster; at 0.2 / 1 / 2 % the RMSE
