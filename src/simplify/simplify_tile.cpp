@@ -1586,10 +1586,11 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     const double pre = ratioMode ? opt_.predecimateRatioError : opt_.predecimateFraction * opt_.maxError;
     while (bounds.size() > 1 && bounds[1] <= pre) bounds.erase(bounds.begin());
   }
-  // Ratio mode: the bulk stage's mesh is Delaunay, its fat triangles across
-  // walls hold vertices that error-driven flips free for the first heap
-  // stage. (In error mode the same passes left more triangles on the real
-  // DSMs: Bresse 4.0k -> 4.1k, Montpellier 19.4k -> 19.8k.)
+  // Ratio mode, with bulkFlipPasses (0 by default since session 15: they no
+  // longer pay, see the option): error-driven flips over the bulk stage's
+  // Delaunay mesh before the first heap stage. (In error mode the same
+  // passes left more triangles on the real DSMs: Bresse 4.0k -> 4.1k,
+  // Montpellier 19.4k -> 19.8k.)
   if (stats_.trianglesAfterPredecimation > 0 && opt_.ratio > 0) {
     for (int k = 0; k < opt_.bulkFlipPasses; ++k) {
       const int64_t f = flipPass();
