@@ -106,7 +106,8 @@ class GreedyInserter {
   void link(uint32_t t, uint32_t oldNeighbour, uint32_t newNeighbour);
   void rotateTo(uint32_t t, int k);
   void insert(uint32_t t, uint32_t pixel);
-  void legalize(uint32_t t);  // edge 0 of t, whose apex v[2] is the new point
+  void legalize(uint32_t t, int depth = 0);  // edge 0 of t, whose apex v[2] is the new point
+  double height(uint32_t v) const { return double(g_.z[vpix_[v]]); }  // metres
   // The triangles around a new point: marked for rescanning, then their outer
   // edges (edge 0) legalized.
   void settle(std::initializer_list<uint32_t> around) {
@@ -322,8 +323,9 @@ GreedyInserter::Worst GreedyInserter::scanRows(const LPoint* p) {
 }
 
 // Lawson flip of edge 0 of t (apex v[2] = the new point) while the vertex
-// across it lies inside t's circumcircle and the quadrilateral is convex.
-void GreedyInserter::legalize(uint32_t t) {
+// across it lies inside t's circumcircle and the quadrilateral is convex,
+// but for the height steps of GreedyInsertionOptions::stepTolerance.
+void GreedyInserter::legalize(uint32_t t, int depth) {
   const uint32_t u = t_[t].n[0];
   if (u == kNone) return;
   const uint32_t a = t_[t].v[0], b = t_[t].v[1], P = t_[t].v[2];
@@ -331,8 +333,15 @@ void GreedyInserter::legalize(uint32_t t) {
   rotateTo(u, f);
   const uint32_t d = t_[u].v[2];
   const LPoint la = lp(a), lb = lp(b), lP = lp(P), ld = lp(d);
-  if (!inCircle(la, lb, lP, ld)) return;
+  const double steeper = std::fabs(height(P) - height(d)) - std::fabs(height(a) - height(b));
+  const bool acrossStep = steeper < -o_.stepTolerance && depth < GreedyInsertionOptions::kMaxStepFlipDepth;
+  if (!acrossStep && !inCircle(la, lb, lP, ld)) return;
   if (orient(lP, la, ld) <= 0 || orient(lP, ld, lb) <= 0) return;
+  if (!acrossStep && steeper > o_.stepTolerance) {
+    ++stats_.refusedFlips;
+    return;
+  }
+  stats_.stepFlips += acrossStep;
   // t = (a, b, P), u = (b, a, d) -> t = (P, a, d), u = (P, d, b).
   const uint32_t nbP = t_[t].n[1], nPa = t_[t].n[2];
   const uint32_t nad = t_[u].n[1], ndb = t_[u].n[2];
@@ -344,9 +353,9 @@ void GreedyInserter::legalize(uint32_t t) {
   touch(t);
   touch(u);
   rotateTo(t, 1);  // edge a -> d first, apex P
-  legalize(t);
+  legalize(t, depth + 1);
   rotateTo(u, 1);  // edge d -> b first, apex P
-  legalize(u);
+  legalize(u, depth + 1);
 }
 
 void GreedyInserter::insert(uint32_t t, uint32_t pixel) {

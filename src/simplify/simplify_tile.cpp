@@ -230,6 +230,8 @@ class Simplifier {
 
  private:
   bool greedyOnly(TileMesh* out);
+  // GreedyInsertionOptions::stepTolerance for a bulk stage to `bound` metres.
+  double greedyStepTolerance(double bound) const;
   // Setup.
   void initQuadricsAndColors();
   void classifyVertices();
@@ -1422,6 +1424,11 @@ TileMesh Simplifier::compactResult() {
 // SimplifyMethod::kGreedy: greedy insertion alone, to the bound (error
 // mode) or to the triangle target (ratio mode, down to rounding error).
 // False where it cannot run (see greedyInsertionMesh).
+double Simplifier::greedyStepTolerance(double bound) const {
+  const double t = opt_.greedyStepFactor * bound;
+  return t > 0 && std::isfinite(t) ? t : kInf;
+}
+
 bool Simplifier::greedyOnly(TileMesh* out) {
   if (!opt_.bordersSlide) return false;  // it keeps only the border vertices it inserts
   GreedyInsertionOptions gio;
@@ -1439,6 +1446,7 @@ bool Simplifier::greedyOnly(TileMesh* out) {
   } else {
     gio.bound = opt_.maxError;
   }
+  gio.stepTolerance = greedyStepTolerance(opt_.ratio > 0 ? opt_.predecimateRatioError : opt_.maxError);
   return fromGrid_ ? greedyInsertionFromGrid(grid_, out, gio) : greedyInsertionMesh(grid_, mesh_, out, gio);
 }
 
@@ -1512,6 +1520,7 @@ TileMesh Simplifier::run(SimplifyStats* stats) {
     GreedyInsertionOptions gio;
     gio.bound = po.bound;
     gio.minTriangles = targetTriangles_;
+    gio.stepTolerance = greedyStepTolerance(po.bound);
     // Greedy insertion where the lattice is even (always at sampling 1), the
     // RTIN where it is not (a clipped last block when sampling); both read
     // the grid mesh from the grid when it was not built.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -20,11 +21,22 @@ using test::makeGrid;
 using test::scene;
 using test::windowRect;
 
-// Every property greedyInsertionMesh promises, on one window and bound.
+// Every property greedyInsertionMesh promises, on one window and bound,
+// with plain Delaunay flips and with the height-step rules at a tolerance of
+// 4 x bound (the simplifier's) and of 0 (every flip decided by the step
+// rules where they apply: the most flips across steps).
+void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance);
 void expectGreedyResult(const HeightGrid& g, double bound) {
+  for (double step : {std::numeric_limits<double>::infinity(), 4 * bound, 0.0}) {
+    SCOPED_TRACE("step tolerance " + std::to_string(step));
+    expectGreedyResult(g, bound, step);
+  }
+}
+void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance) {
   const TileMesh in = buildGridMesh(g);
   GreedyInsertionOptions o;
   o.bound = bound;
+  o.stepTolerance = stepTolerance;
   TileMesh out;
   std::vector<uint32_t> kept;
   GreedyInsertionStats st;
@@ -172,6 +184,33 @@ TEST(GreedyInsertion, RefusesUnevenSpacingAndForeignMeshes) {
   EXPECT_FALSE(greedyInsertionMesh(g, in, &out, GreedyInsertionOptions{}));
   const HeightGrid tiny = makeGrid(2, 9, 0.2, [](int, int) { return 1.0f; });
   EXPECT_FALSE(greedyInsertionMesh(tiny, buildGridMesh(tiny), &out, GreedyInsertionOptions{}));
+}
+
+// Flat-roofed blocks 12 m above the ground, with walls along the lattice
+// and across it: the Delaunay triangles cross the walls and need a vertex
+// every few pixels along them, the step rules keep the diagonals that run
+// along a wall (the same bound, far fewer vertices).
+TEST(GreedyInsertion, HeightStepsKeepTheDiagonalsAlongWalls) {
+  const HeightGrid g = makeGrid(160, 140, 0.2, [](int i, int j) {
+    const bool block = (i >= 20 && i < 70 && j >= 15 && j < 60) ||      // along the lattice
+                       (i + j >= 150 && i + j < 230 && i - j >= -10 && i - j < 50);  // at 45 degrees
+    const bool slanted = i >= 90 && i < 150 && j >= 80 && j < 130 && 2 * i - j < 200;  // a 1:2 wall
+    return float(block || slanted ? 12.0 + 0.01 * i : 0.02 * j);
+  });
+  GreedyInsertionOptions delaunay, steps;
+  delaunay.bound = steps.bound = 0.5;
+  steps.stepTolerance = 4 * steps.bound;
+  TileMesh plain, stepped;
+  GreedyInsertionStats plainStats, stepStats;
+  ASSERT_TRUE(greedyInsertionFromGrid(g, &plain, delaunay, &plainStats));
+  ASSERT_TRUE(greedyInsertionFromGrid(g, &stepped, steps, &stepStats));
+  EXPECT_EQ(plainStats.stepFlips + plainStats.refusedFlips, 0);
+  EXPECT_GT(stepStats.stepFlips, 0);
+  EXPECT_GT(stepStats.refusedFlips, 0);
+  EXPECT_LE(measureVerticalError(stepped, g, windowRect(g)).max, 0.5);
+  EXPECT_LT(double(stepped.positions.size()), 0.7 * double(plain.positions.size()))
+      << stepped.positions.size() << " vertices with the step rules, " << plain.positions.size() << " without";
+  expectGreedyResult(g, 0.5);
 }
 
 TEST(GreedyInsertion, RealDsmTiles) {

@@ -254,7 +254,9 @@ TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
 // the edge's other valid placements before refusing it: on a town window
 // (walls, where the quadric's optimal point leaves a wall that an endpoint
 // keeps) many collapses happen that way, each within the bound (the
-// 512^2 benchmark tile: 3213 of 4592), with and without holes.
+// 512^2 benchmark tile: 3213 of 4592 in session 15; with greedy
+// insertion's height steps, whose bulk mesh already follows the walls,
+// this window 106 of 392, with holes 124 of 5771), with and without holes.
 TEST(SimplifyTile, HeapFallsBackToTheNextPlacementWithinTheBound) {
   for (double holes : {0.0, 0.02}) {
     SCOPED_TRACE("holes " + std::to_string(holes));
@@ -264,7 +266,7 @@ TEST(SimplifyTile, HeapFallsBackToTheNextPlacementWithinTheBound) {
     const TileMesh out = simplifyTile(g, in, errorMode(0.5), &st);
     expectTileInvariants(in, out, g);
     EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);
-    EXPECT_GT(st.placementFallbacks, st.heapCollapses / 20) << st.heapCollapses << " heap collapses";
+    EXPECT_GT(st.placementFallbacks, st.heapCollapses / 100) << st.heapCollapses << " heap collapses";
   }
 }
 
@@ -321,6 +323,7 @@ TEST(SimplifyTile, GreedyMethodIsTheBulkStageAlone) {
   TileMesh bulk;
   GreedyInsertionOptions gio;
   gio.bound = 0.5;
+  gio.stepTolerance = greedy.greedyStepFactor * 0.5;
   ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
   EXPECT_TRUE(out == bulk);
 }

@@ -7,7 +7,9 @@
 // triangle of over 1024 pixels, the farthest on every fourth row and
 // column when that one is over the bound) (Garland & Heckbert 1995, "Fast polygonal approximation of terrains and
 // height fields"; as in hmm and delatin), keeping the triangulation
-// Delaunay in the pixel lattice. Flat ground and flat roofs
+// Delaunay in the pixel lattice except at height steps (walls, see
+// stepTolerance), where the diagonal that runs along the step is kept
+// instead of the Delaunay one that crosses it. Flat ground and flat roofs
 // never get a vertex they do not need, so the cost is a few scans of each
 // pixel instead of a collapse per grid vertex. The exact QEM heap of
 // simplify_tile.cpp then continues from this mesh.
@@ -17,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "landmesh/core/height_grid.hpp"
@@ -34,12 +37,31 @@ struct GreedyInsertionOptions {
   // The bound does not stop the insertions before the mesh has this many
   // triangles (a triangle budget to reach even below the bound).
   int64_t minTriangles = 0;
+  // Height steps (metres; infinity: plain Delaunay). After an insertion, the
+  // edge (a, b) of a triangle around the new vertex P, with d across it,
+  // may be flipped to (P, d) when the quadrilateral is strictly convex. Let
+  // steeper = |z_P - z_d| - |z_a - z_b| (vertex heights). The Delaunay flip
+  // (d inside the circle through a, b, P) is refused when steeper >
+  // stepTolerance: the new diagonal would cross a step, a wall, that the
+  // old one runs along. A flip is made even where the edge is Delaunay when
+  // steeper < -stepTolerance: the old diagonal crosses a step that the new
+  // one runs along (up to kMaxStepFlipDepth flips outwards from P, so that
+  // the legalisation ends: below that depth only Delaunay flips, a finite
+  // sequence). Along a wall the Delaunay triangles cross it and take a
+  // vertex every few pixels of it; the long thin triangles on either side
+  // of it need none. Any choice keeps the bound (every triangle that
+  // changes is rescanned). The simplifier passes 4 x bound, see
+  // SimplifyOptions::greedyStepFactor.
+  double stepTolerance = std::numeric_limits<double>::infinity();
+  static constexpr int kMaxStepFlipDepth = 8;
 };
 
 struct GreedyInsertionStats {
   int64_t startTriangles = 0;  // the coarsest triangulation
   int64_t insertions = 0;
-  int64_t flips = 0;           // Delaunay edge flips
+  int64_t flips = 0;           // edge flips (Delaunay and step flips)
+  int64_t stepFlips = 0;       // flips of Delaunay edges across a step (stepTolerance)
+  int64_t refusedFlips = 0;    // Delaunay flips refused at a step
   int64_t pixelVisits = 0;     // pixel centres interpolated by the scans
   // Metres: the largest remaining pixel error measured by the scans (where
   // maxTriangles stopped the insertions, a lower bound: the largest

@@ -127,6 +127,23 @@ struct SimplifyOptions {
   // at 0.5 % 5.90 -> 5.54 s (RMSE 0.154 both), at 1 % RMSE 0.083 -> 0.077 m.
   // (0.4 and 0.6 m: the town's RMSE 0.061 / 0.067 m but the real DSMs 1.4-1.7
   // times as slow; 1.6 m: the town at 0.137 m.)
+  // Greedy insertion's height steps (GreedyInsertionOptions::stepTolerance)
+  // at greedyStepFactor times the bulk stage's bound (kGreedy: maxError, or
+  // predecimateRatioError with ratio); 0 or infinity: a Delaunay bulk mesh.
+  // On the town most of the bulk mesh's vertices sat along walls
+  // (4516 of 5761 at 0.5 m), which the heap then removed again. Town 512^2
+  // in session 16, 1 / 4 / 8: at 0.5 m the bulk mesh 5761 -> 2935 vertices,
+  // the result 2257 -> 1849 triangles, RMSE 0.107 -> 0.090 m, the step
+  // 0.061 -> 0.035 s; at 0.5 % RMSE 0.097 -> 0.086 m, 0.046 -> 0.021 s; at
+  // 0.2 m 6257 -> 5569 triangles, at 1 m 2167 -> 1748. The real DSMs
+  // within a few percent either way (0.5 m: Bresse 4274 -> 4237, Bresse
+  // filled 3797 -> 3931, Montpellier 18284 -> 18001, Montpellier filled
+  // 18303 -> 18356 triangles, 2-9 % faster; 0.5 %: RMSE Bresse 1.154 ->
+  // 1.175, Bresse filled 1.054 -> 1.056, Montpellier 2.249 -> 2.162,
+  // Montpellier filled 1.970 -> 2.003 m). (Refusing the steeper Delaunay
+  // flips only, without the flips across steps: town 1979 triangles in
+  // 0.043 s. A factor of 2: the town 1879 triangles, Bresse 4284.)
+  double greedyStepFactor = 4.0;
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
   double predecimateFraction = 1.0;
