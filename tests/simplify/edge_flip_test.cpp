@@ -50,17 +50,18 @@ TEST(SimplifyEdgeFlips, TownWindowKeepsGuaranteesWithFewerTriangles) {
   }
 }
 
-// In ratio mode the flip rounds after a stage lower the RMSE at the same
-// triangle count, and the maximum does not grow (this window at 0.3 %,
-// session 16: 390 triangles, RMSE 0.0772 -> 0.0749 m, max 1.550 -> 1.521
-// m). From 0.4 % on the first stage reaches the target and no round runs.
-// (At 0.2 % the rounds now raise this window's RMSE, 0.160 -> 0.353 m: see
-// the README's "Not yet".)
+// In ratio mode the flip rounds after a stage (off by default since
+// session 16, see ratioFlipCycles) lower the RMSE at the same triangle
+// count, and the maximum does not grow (this window at 0.3 %, session 16:
+// 390 triangles, RMSE 0.0772 -> 0.0749 m, max 1.550 -> 1.521 m). From 0.4
+// % on the first stage reaches the target and no round runs; at 0.2 % they
+// raise this window's RMSE, 0.160 -> 0.353 m.
 TEST(SimplifyEdgeFlips, RatioModeErrorDoesNotGrow) {
   const HeightGrid g = townWindow(256, 0.0);
   const TileMesh in = buildGridMesh(g);
   SimplifyOptions o;
   o.ratio = 0.003;
+  o.ratioFlipCycles = 3;
   SimplifyStats stats;
   const TileMesh out = simplifyTile(g, in, o, &stats);
   expectTileInvariants(in, out, g);

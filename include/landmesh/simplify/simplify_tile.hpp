@@ -174,7 +174,14 @@ struct SimplifyOptions {
   // -> 0.145 m at the same time.)
   int bulkFlipPasses = 0;
   int flipCycles = 1;
-  int ratioFlipCycles = 3;
+  // Ratio mode's rounds: off since session 16. Over greedy insertion's
+  // height-step mesh (greedyStepFactor) they no longer pay: at 0.2 / 0.5 /
+  // 1 / 2 % on the five benchmark inputs, three rounds against none, the
+  // RMSE -27 .. +10 % either way (town 0.2 %: 0.335 with them against 0.243
+  // m without; Bresse filled 0.2 %: 1.806 against 1.989; Montpellier 0.5 %:
+  // 2.162 against 2.178; Montpellier filled 0.5 %: 2.003 against 1.965 m)
+  // for 1.3-3 times the simplify step's time on the real DSMs.
+  int ratioFlipCycles = 0;
   double flipMinGain = 0.01;
   // Height refit (kImproved only): after the last collapse, Gauss-Seidel
   // passes over the vertices (which ones: below) move each one vertically
