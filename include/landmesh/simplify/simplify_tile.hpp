@@ -24,7 +24,7 @@ namespace landmesh {
 // reference the benchmark compares against. kGreedy is the bulk stage alone
 // (greedy insertion, greedy_insertion.hpp): the same maxError bound in a
 // fraction of the time, with several times the triangles (town 512^2 at
-// 0.5 m: 11.4 k instead of 2.3 k triangles, 4 times as fast), window-border
+// 0.5 m: 5.8 k instead of 1.8 k triangles, 3.5 times as fast), window-border
 // vertices only at the corners and where inserted, no colour in the error;
 // with ratio it inserts until the target. Where greedy insertion cannot run
 // (unevenly spaced centres, windows under 3 x 3, !bordersSlide) kGreedy
