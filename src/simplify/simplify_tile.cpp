@@ -1421,14 +1421,14 @@ TileMesh Simplifier::compactResult() {
   return out;
 }
 
+double Simplifier::greedyStepTolerance(double bound) const {
+  const double t = opt_.greedyStepFactor * bound;
+  return t > 0 && std::isfinite(t) ? std::max(t, opt_.greedyStepMinimum) : kInf;
+}
+
 // SimplifyMethod::kGreedy: greedy insertion alone, to the bound (error
 // mode) or to the triangle target (ratio mode, down to rounding error).
 // False where it cannot run (see greedyInsertionMesh).
-double Simplifier::greedyStepTolerance(double bound) const {
-  const double t = opt_.greedyStepFactor * bound;
-  return t > 0 && std::isfinite(t) ? t : kInf;
-}
-
 bool Simplifier::greedyOnly(TileMesh* out) {
   if (!opt_.bordersSlide) return false;  // it keeps only the border vertices it inserts
   GreedyInsertionOptions gio;

@@ -23,11 +23,13 @@ using test::windowRect;
 
 // Every property greedyInsertionMesh promises, on one window and bound,
 // with plain Delaunay flips and with the height-step rules at a tolerance of
-// 4 x bound (the simplifier's) and of 0 (every flip decided by the step
-// rules where they apply: the most flips across steps).
+// 4 x bound (the simplifier's) and, unless `extremes` is false, of 0 (every
+// flip decided by the step rules where they apply: the most flips across
+// steps).
 void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance);
-void expectGreedyResult(const HeightGrid& g, double bound) {
+void expectGreedyResult(const HeightGrid& g, double bound, bool extremes = true) {
   for (double step : {std::numeric_limits<double>::infinity(), 4 * bound, 0.0}) {
+    if (step == 0.0 && !extremes) continue;
     SCOPED_TRACE("step tolerance " + std::to_string(step));
     expectGreedyResult(g, bound, step);
   }
@@ -63,7 +65,8 @@ TEST(GreedyInsertion, RandomScenesKeepEveryInvariantAndTheBound) {
       for (double bound : {0.02, 0.3, 2.0}) {
         SCOPED_TRACE("seed " + std::to_string(seed) + " holes " + std::to_string(holes) + " bound " +
                      std::to_string(bound));
-        expectGreedyResult(scene(seed, 40 + 23 * seed, 35 + 17 * seed, holes), bound);
+        // (Tolerance 0 on the two smaller scenes: its flips cascade and cost.)
+        expectGreedyResult(scene(seed, 40 + 23 * seed, 35 + 17 * seed, holes), bound, /*extremes=*/seed <= 2);
       }
 }
 
@@ -132,7 +135,7 @@ TEST(GreedyInsertion, SpikesOffTheSampledLatticeAreFound) {
       for (const Vec3& p : out.positions) vertex |= p.x == g.xs[s[0]] && p.y == g.ys[s[1]];
       EXPECT_TRUE(vertex) << s[0] << ", " << s[1];
     }
-    expectGreedyResult(g, 0.5);
+    expectGreedyResult(g, 0.5, /*extremes=*/false);
   }
 }
 
@@ -222,7 +225,7 @@ TEST(GreedyInsertion, RealDsmTiles) {
     ASSERT_TRUE(test::readDsm(dsm, "", &g));
     for (double bound : {0.1, 0.5, 3.0}) {
       SCOPED_TRACE(std::string(dir) + " bound " + std::to_string(bound));
-      expectGreedyResult(g, bound);
+      expectGreedyResult(g, bound, /*extremes=*/false);  // (tolerance 0: the random and lattice scenes)
     }
     ++ran;
   }

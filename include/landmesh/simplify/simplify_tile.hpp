@@ -129,21 +129,28 @@ struct SimplifyOptions {
   // times as slow; 1.6 m: the town at 0.137 m.)
   // Greedy insertion's height steps (GreedyInsertionOptions::stepTolerance)
   // at greedyStepFactor times the bulk stage's bound (kGreedy: maxError, or
-  // predecimateRatioError with ratio); 0 or infinity: a Delaunay bulk mesh.
-  // On the town most of the bulk mesh's vertices sat along walls
-  // (4516 of 5761 at 0.5 m), which the heap then removed again. Town 512^2
-  // in session 16, 1 / 4 / 8: at 0.5 m the bulk mesh 5761 -> 2935 vertices,
-  // the result 2257 -> 1849 triangles, RMSE 0.107 -> 0.090 m, the step
-  // 0.061 -> 0.035 s; at 0.5 % RMSE 0.097 -> 0.086 m, 0.046 -> 0.021 s; at
-  // 0.2 m 6257 -> 5569 triangles, at 1 m 2167 -> 1748. The real DSMs
-  // within a few percent either way (0.5 m: Bresse 4274 -> 4237, Bresse
-  // filled 3797 -> 3931, Montpellier 18284 -> 18001, Montpellier filled
-  // 18303 -> 18356 triangles, 2-9 % faster; 0.5 %: RMSE Bresse 1.154 ->
-  // 1.175, Bresse filled 1.054 -> 1.056, Montpellier 2.249 -> 2.162,
-  // Montpellier filled 1.970 -> 2.003 m). (Refusing the steeper Delaunay
-  // flips only, without the flips across steps: town 1979 triangles in
-  // 0.043 s. A factor of 2: the town 1879 triangles, Bresse 4284.)
+  // predecimateRatioError with ratio), and at least greedyStepMinimum
+  // metres (a wall, not a few centimetres of noise: at 0.01 m, 4 x bound
+  // alone gave the real DSMs 2.6-6.6 % more triangles than a Delaunay bulk
+  // mesh, with the 1 m floor -0.5 .. +0.4 %; the default's 2 m and ratio
+  // mode's 3.2 m are above it); factor 0 or infinity: a Delaunay bulk mesh.
+  // On the town most of the Delaunay bulk mesh's vertices sat along walls
+  // (4516 of 5761 at 0.5 m), which the heap then removed again. Town 512^2,
+  // session 16, Delaunay -> 4: at 0.5 m the bulk mesh 5761 -> 2935
+  // vertices, the result 2257 -> 1849 triangles, RMSE 0.107 -> 0.090 m, the
+  // step 0.061 -> 0.035 s; at 0.2 m 6257 -> 5569 triangles, at 1 m 2167 ->
+  // 1748. The real DSMs at 0.5 m within a few percent either way (Bresse
+  // 4274 -> 4237, Bresse filled 3797 -> 3931, Montpellier 18284 -> 18001,
+  // Montpellier filled 18303 -> 18356 triangles), 2-9 % faster. At 0.5 %,
+  // with ratio mode's flip rounds off as well (ratioFlipCycles): RMSE town
+  // 0.097 -> 0.086, Bresse 1.154 -> 1.199, Bresse filled 1.054 -> 0.994,
+  // Montpellier 2.249 -> 2.178, Montpellier filled 1.970 -> 1.965 m, the
+  // town 0.041 -> 0.022 s. Factors 2 / 3 / 6 at 0.5 m: town 1831 / 1791 /
+  // 1865 triangles, Bresse filled 4167 / 3987 / 3814, Montpellier filled
+  // 19105 / 18490 / 18184. (Refusing the steeper Delaunay flips only,
+  // without the flips across steps: town 1979 triangles in 0.043 s.)
   double greedyStepFactor = 4.0;
+  double greedyStepMinimum = 1.0;  // metres
   bool predecimate = true;
   int64_t predecimateMinPixels = 128 * 128;
   double predecimateFraction = 1.0;
