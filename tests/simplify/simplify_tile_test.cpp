@@ -326,6 +326,16 @@ TEST(SimplifyTile, GreedyMethodIsTheBulkStageAlone) {
   gio.stepTolerance = greedy.greedyStepFactor * 0.5;
   ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
   EXPECT_TRUE(out == bulk);
+  // At a bound of a few centimetres the step tolerance stays at its floor
+  // (greedyStepMinimum), not 4 x bound.
+  greedy.maxError = gio.bound = 0.05;
+  const TileMesh fine = simplifyGrid(g, greedy);
+  gio.stepTolerance = greedy.greedyStepMinimum;
+  ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
+  EXPECT_TRUE(fine == bulk);
+  gio.stepTolerance = greedy.greedyStepFactor * 0.05;
+  ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
+  EXPECT_FALSE(fine == bulk) << "the floor made no difference here: the test shows nothing";
 }
 
 // Where greedy insertion may not run, kGreedy is kImproved: locked
