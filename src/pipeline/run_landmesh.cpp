@@ -89,10 +89,18 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
 // 10 us on a virtual machine: buildGridMesh of a 528^2 window took 50 ms
 // instead of 3.4 ms). So big blocks come from the heap and stay in the
 // process between tiles (process-wide glibc settings), and freed memory is
-// returned every kTrimEveryTiles tiles (peak memory 24480 x 11570 vs
-// 6000 x 6000: +4.7 % at 24, +5.7 to +10 % at 48, +18 % without trimming;
-// end to end 20 to 25 % faster than trimming every 8 tiles).
-constexpr int kTrimEveryTiles = 24;
+// returned every kTrimEveryTiles tiles. Each trim hands back the free
+// pages of buffers the next tiles use again (GDAL's cache blocks above
+// all), and faulting them back in costs about 0.1 thread-seconds per trim
+// on this 2-core virtual machine: 24480 x 11570 (1104 tiles) took 30.2 and
+// 31.4 s trimming every 24 tiles, 28.2 and 28.7 at 48, 28.3 and 29.6 at 96,
+// 26.7 and 27.4 s never, with the same peak memory against 6000 x 6000
+// within the noise (+7.1 .. +9.5 % at all four; session 17,
+// bench/results/pipeline_20261218_s17_trim.jsonl). 96 keeps most of the
+// gain and still bounds the heap's slow creep (without trimming its size
+// grew 111 -> 139 MB over that run); earlier, trimming every 8 tiles was 20
+// to 25 % slower than every 24.
+constexpr int kTrimEveryTiles = 96;
 void keepTileBuffersInProcess() {
 #ifdef M_MMAP_THRESHOLD
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
