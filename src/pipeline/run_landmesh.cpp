@@ -24,8 +24,6 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 
-#include <malloc.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -81,31 +79,6 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
   ctx->preview = PreviewGrid::fit(ctx->frame.widthMetres(), ctx->frame.heightMetres(),
                                   ctx->frame.pixelW * static_cast<double>(config.tiling.sampling));
   return Status::ok();
-}
-
-// Every tile allocates and frees the same large buffers (grid, grid mesh,
-// simplifier: ~20 MB). Above glibc's mmap threshold each would be a fresh
-// mapping, faulted in page by page for every tile (a page fault costs about
-// 10 us on a virtual machine: buildGridMesh of a 528^2 window took 50 ms
-// instead of 3.4 ms). So big blocks come from the heap and stay in the
-// process between tiles (process-wide glibc settings), and freed memory is
-// returned every kTrimEveryTiles tiles. Each trim hands back the free
-// pages of buffers the next tiles use again (GDAL's cache blocks above
-// all), and faulting them back in costs about 0.1 thread-seconds per trim
-// on this 2-core virtual machine: 24480 x 11570 (1104 tiles) took 30.2 and
-// 31.4 s trimming every 24 tiles, 28.2 and 28.7 at 48, 28.3 and 29.6 at 96,
-// 26.7 and 27.4 s never, with the same peak memory against 6000 x 6000
-// within the noise (+7.1 .. +9.5 % at all four; session 17,
-// bench/results/pipeline_20261218_s17_trim.jsonl). 96 keeps most of the
-// gain and still bounds the heap's slow creep (without trimming its size
-// grew 111 -> 139 MB over that run); earlier, trimming every 8 tiles was 20
-// to 25 % slower than every 24.
-constexpr int kTrimEveryTiles = 96;
-void keepTileBuffersInProcess() {
-#ifdef M_MMAP_THRESHOLD
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-#endif
 }
 
 // preview.png while the tiles are made: the picture's rows are encoded a
@@ -291,7 +264,7 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
               PreviewStream* preview) {
   const RunConfig& config = ctx.config;
   const int64_t tileCount = ctx.plan.tileCount();
-  int64_t written = 0;
+  int64_t tilesOut = 0;
   SeamBoard board(ctx.plan, config.stitchOptions);
   {
     std::vector<char> computed(static_cast<std::size_t>(tileCount), 0);
@@ -424,10 +397,8 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
     totals.add(*result);
     if (preview) preview->tileDone(result->key);
     progress.tileDone(!result->status.isOk());
-    // Give freed tile memory back to the system now and then, so that a long
-    // run's resident memory does not creep up with heap fragmentation; not
-    // after every tile: the next tiles fault their buffers back in.
-    if (++written % kTrimEveryTiles == 0) malloc_trim(0);
+    ++tilesOut;
+    if (config.afterTile) config.afterTile(tilesOut);
     return flow::continue_msg();
   });
 
@@ -502,7 +473,6 @@ static void runGraph(const RunContext& ctx, const std::vector<int64_t>& toComput
 }
 
 Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
-  keepTileBuffersInProcess();
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));

@@ -2,6 +2,8 @@
 // line in apps/landmesh/main.cpp, or by tests and benchmarks directly).
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,13 @@ struct RunConfig {
   bool resume = false;      // skip the tiles a previous run of the same inputs and options finished
   bool quiet = false;
   std::string commandLine;  // for the report
+  // Called after each leaf tile this run computed has left the graph
+  // (written or failed), with the number of such tiles so far, from one
+  // thread at a time.
+  // The place for the application's process-wide decisions (e.g. handing
+  // freed memory back to the system); the library makes none. Must not
+  // throw; it cannot change any output.
+  std::function<void(int64_t tilesDone)> afterTile;
 };
 
 }  // namespace landmesh

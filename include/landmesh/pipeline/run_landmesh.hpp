@@ -18,10 +18,8 @@ struct RunOutcome {
 // Runs landmesh. Returns kBadInput (exit 2) before any work for bad options
 // or inputs, with one line naming the file or option; kRuntime (exit 1)
 // when tiles failed (each named in report.json and in the message), after
-// the other tiles were finished; ok otherwise. Process-wide side effect
-// (glibc): large blocks stay in the heap (mmap threshold 64 MB, trim
-// threshold 256 MB), so tile buffers are reused instead of faulted in anew
-// for every tile; freed memory is returned every 24 tiles.
+// the other tiles were finished; ok otherwise. No process-wide side effect
+// (allocator settings are the application's: see RunConfig::afterTile).
 Status runLandmesh(const RunConfig& config, RunOutcome* outcome);
 
 // The tiling plan of a DSM as JSON (for `landmesh plan`).
