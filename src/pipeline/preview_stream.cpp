@@ -1,0 +1,66 @@
+#include "preview_stream.hpp"
+
+#include <cstring>
+#include <filesystem>
+
+namespace landmesh {
+
+PreviewStream::PreviewStream(const RunContext& ctx)
+    : ctx_(ctx), done_(static_cast<std::size_t>(ctx.plan.Nh), 0), file_(ctx.outDir / "preview.png", ctx.tmpDir) {
+  status_ = encoder_.begin(ctx.preview.width, ctx.preview.height);
+}
+
+void PreviewStream::tileDone(TileKey k) {
+  if (k.row < 0 || k.row >= ctx_.plan.Nh) return;
+  ++done_[static_cast<std::size_t>(k.row)];
+  while (nextTileRow_ < ctx_.plan.Nh && done_[static_cast<std::size_t>(nextTileRow_)] == ctx_.plan.Nw)
+    emitTileRow(nextTileRow_++);
+}
+
+Status PreviewStream::finish() {
+  while (nextTileRow_ < ctx_.plan.Nh) emitTileRow(nextTileRow_++);
+  emitBlackUpTo(ctx_.preview.height);
+  if (status_.isOk()) status_ = encoder_.finish(&bytes_);
+  if (status_.isOk()) status_ = file_.append(bytes_);
+  if (status_.isOk()) status_ = file_.commit();
+  return status_;
+}
+
+void PreviewStream::addRows(int count) {
+  if (status_.isOk()) status_ = encoder_.addRows(band_.data(), count);
+  encoder_.takeBytes(&bytes_);
+  if (status_.isOk()) status_ = file_.append(bytes_);
+}
+
+void PreviewStream::emitBlackUpTo(int row) {
+  if (row <= nextPixelRow_ || !status_.isOk()) return;
+  band_.assign(static_cast<std::size_t>(row - nextPixelRow_) * ctx_.preview.width * 3, 0);
+  addRows(row - nextPixelRow_);
+  nextPixelRow_ = row;
+}
+
+void PreviewStream::emitTileRow(int64_t tileRow) {
+  const PreviewGrid& g = ctx_.preview;
+  const Rect core = ctx_.coreGround({tileRow, 0});
+  const auto [first, end] = previewRows(g, core.ymin, core.ymax);
+  emitBlackUpTo(first);
+  if (end <= nextPixelRow_ || !status_.isOk()) return;
+  const int y0 = nextPixelRow_;
+  band_.assign(static_cast<std::size_t>(end - y0) * g.width * 3, 0);
+  std::string bytes;
+  for (int64_t col = 0; col < ctx_.plan.Nw; ++col) {
+    const auto path = ctx_.outDir / ".landmesh" / "preview" / (TileKey{tileRow, col}.name() + ".patch");
+    PreviewPatch p;
+    if (!std::filesystem::exists(path) || !readFile(path, &bytes).isOk() || !decodePatch(bytes, &p)) continue;
+    for (int j = 0; j < p.h; ++j) {
+      const int row = p.y0 + j;
+      if (row < y0 || row >= end || p.x0 + p.w > g.width) continue;
+      std::memcpy(band_.data() + (static_cast<std::size_t>(row - y0) * g.width + p.x0) * 3,
+                  p.rgb.data() + static_cast<std::size_t>(j) * p.w * 3, static_cast<std::size_t>(p.w) * 3);
+    }
+  }
+  addRows(end - y0);
+  nextPixelRow_ = end;
+}
+
+}  // namespace landmesh

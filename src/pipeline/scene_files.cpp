@@ -1,0 +1,66 @@
+#include "scene_files.hpp"
+
+#include <string>
+
+#include "landmesh/io/atomic_file.hpp"
+#include "landmesh/io/tile_formats.hpp"
+#include "landmesh/io/viewer_page.hpp"
+#include "tileset_nodes.hpp"
+
+namespace landmesh {
+namespace {
+
+Status writeTileset(const RunContext& ctx, const LodLevels& lod, const std::vector<std::vector<TileResult>>& levels) {
+  std::vector<const RunContext*> contexts{&ctx};
+  for (const auto& lc : lod.contexts) contexts.push_back(lc.get());
+  std::vector<TilesetNode> nodes;
+  int root = -1;
+  LANDMESH_RETURN_IF_ERROR(tilesetNodes(contexts, levels, &nodes, &root));
+  std::array<double, 16> transform;
+  LANDMESH_RETURN_IF_ERROR(localToEcefTransform(ctx.dsm, &transform));
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(ctx.outDir / "tileset.json", ctx.tmpDir, formatTileset(nodes, root, transform)));
+  return writeFileAtomic(ctx.outDir / "index.html", ctx.tmpDir, formatViewerPage(ctx.outDir.filename().string()));
+}
+
+Status writeVrmlRoot(const RunContext& ctx, const RunTotals& totals) {
+  const SceneBounds bounds{ctx.frame.widthMetres(), ctx.frame.heightMetres(), totals.zmin(), totals.zmax()};
+  const std::string origin = "origin " + std::to_string(ctx.origin[0]) + " " + std::to_string(ctx.origin[1]) +
+                             " 0 (x = E - x0, y up, z = -(N - y0))";
+  return writeFileAtomic(ctx.outDir / "scene.wrl", ctx.tmpDir,
+                         formatVrmlScene(totals.writtenTileNames(), bounds, origin));
+}
+
+}  // namespace
+
+std::vector<std::vector<TileResult>> writeSceneFiles(const RunContext& ctx, const LodLevels& lod, RunTotals& totals,
+                                                     PreviewStream& preview) {
+  std::vector<std::vector<TileResult>> levels{totals.results()};
+  const bool complete = totals.fatalStatus().isOk() && totals.failureStatus().isOk();
+  if (!complete) return levels;
+  if (ctx.config.formats.tiles3d) {
+    for (std::size_t l = 0; l < lod.contexts.size() && totals.fatalStatus().isOk(); ++l) {
+      for (const TileResult& r : lod.results[l]) {
+        if (!r.status.isOk()) {
+          totals.fatal(r.status.withContext("3D Tiles level " + std::to_string(l + 1)));
+          break;
+        }
+      }
+      levels.push_back(lod.results[l]);
+    }
+    if (totals.fatalStatus().isOk()) {
+      const Status s = writeTileset(ctx, lod, levels);
+      if (!s.isOk()) totals.fatal(s);
+    }
+  }
+  if (ctx.config.formats.vrml && totals.fatalStatus().isOk()) {
+    const Status s = writeVrmlRoot(ctx, totals);
+    if (!s.isOk()) totals.fatal(s);
+  }
+  if (totals.fatalStatus().isOk()) {
+    const Status s = preview.finish();
+    if (!s.isOk()) totals.fatal(s);
+  }
+  return levels;
+}
+
+}  // namespace landmesh
