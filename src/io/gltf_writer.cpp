@@ -135,6 +135,210 @@ json floatArray(const float* v, int n) {
   return a;
 }
 
+// The tile's vertices in glTF's y-up frame (x, z, -y), as doubles, with
+// their bounding box.
+struct YUpPositions {
+  std::vector<std::array<double, 3>> p;
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  double centre[3] = {0, 0, 0};  // of the box: the node's translation
+};
+
+YUpPositions yUpPositions(const TileMesh& mesh) {
+  YUpPositions out;
+  const size_t n = mesh.positions.size();
+  out.p.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& v = mesh.positions[i];
+    out.p[i] = {v.x, v.z, 0.0 - v.y};
+    for (int a = 0; a < 3; ++a) {
+      out.lo[a] = i == 0 ? out.p[i][a] : std::min(out.lo[a], out.p[i][a]);
+      out.hi[a] = i == 0 ? out.p[i][a] : std::max(out.hi[a], out.p[i][a]);
+    }
+  }
+  for (int a = 0; a < 3; ++a) out.centre[a] = (out.lo[a] + out.hi[a]) * 0.5;
+  return out;
+}
+
+// POSITION as normalized int16 in the node's [-scale, scale] cube around
+// the centre (KHR_mesh_quantization); sets the node's scale.
+json quantizedPositionAccessor(BinaryBuilder& builder, const YUpPositions& y, json* node) {
+  const size_t n = y.p.size();
+  const double scale = std::max({y.hi[0] - y.lo[0], y.hi[1] - y.lo[1], y.hi[2] - y.lo[2], 1e-3}) * 0.5;
+  (*node)["scale"] = {scale, scale, scale};
+  const size_t stride = 8;  // int16 x 3 + 2 bytes padding: attributes are 4-byte aligned
+  std::vector<uint8_t> data(n * stride, 0);
+  int16_t qmin[3] = {32767, 32767, 32767}, qmax[3] = {-32767, -32767, -32767};
+  for (size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const double t = std::clamp((y.p[i][a] - y.centre[a]) / scale, -1.0, 1.0);
+      const auto q = static_cast<int16_t>(std::lround(t * 32767.0));
+      put(data, i * stride + 2 * a, q);
+      qmin[a] = std::min(qmin[a], q);
+      qmax[a] = std::max(qmax[a], q);
+    }
+  }
+  // Normalized accessors state min/max in their integer values.
+  json acc = {{"count", n}, {"type", "VEC3"}, {"componentType", kShort}, {"normalized", true}};
+  acc["min"] = {qmin[0], qmin[1], qmin[2]};
+  acc["max"] = {qmax[0], qmax[1], qmax[2]};
+  acc["bufferView"] = builder.addVertices(data, n, stride);
+  return acc;
+}
+
+// POSITION as float32 relative to the centre.
+json floatPositionAccessor(BinaryBuilder& builder, const YUpPositions& y) {
+  const size_t n = y.p.size();
+  const size_t stride = 12;
+  std::vector<uint8_t> data(n * stride, 0);
+  float fmin[3], fmax[3];
+  for (int a = 0; a < 3; ++a) fmin[a] = std::numeric_limits<float>::max(), fmax[a] = -fmin[a];
+  for (size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const float f = static_cast<float>(y.p[i][a] - y.centre[a]);
+      put(data, i * stride + 4 * a, f);
+      fmin[a] = std::min(fmin[a], f);
+      fmax[a] = std::max(fmax[a], f);
+    }
+  }
+  json acc = {{"count", n}, {"type", "VEC3"}, {"componentType", kFloat}};
+  acc["min"] = floatArray(fmin, 3);
+  acc["max"] = floatArray(fmax, 3);
+  acc["bufferView"] = builder.addVertices(data, n, stride);
+  return acc;
+}
+
+// TEXCOORD_0 = (u, 1 - v): as normalized uint16 when quantized, else float32.
+json texcoordAccessor(BinaryBuilder& builder, const std::vector<Uv>& uv, bool quantize) {
+  const size_t n = uv.size();
+  std::vector<uint8_t> data;
+  json acc = {{"count", n}, {"type", "VEC2"}};
+  if (quantize) {
+    data.assign(n * 4, 0);
+    for (size_t i = 0; i < n; ++i) {
+      const double t[2] = {uv[i].u, 1.0 - static_cast<double>(uv[i].v)};
+      for (int a = 0; a < 2; ++a)
+        put(data, i * 4 + 2 * a, static_cast<uint16_t>(std::lround(std::clamp(t[a], 0.0, 1.0) * 65535.0)));
+    }
+    acc["componentType"] = kUnsignedShort;
+    acc["normalized"] = true;
+    acc["bufferView"] = builder.addVertices(data, n, 4);
+  } else {
+    data.assign(n * 8, 0);
+    for (size_t i = 0; i < n; ++i) {
+      put(data, i * 8, uv[i].u);
+      put(data, i * 8 + 4, static_cast<float>(1.0 - static_cast<double>(uv[i].v)));
+    }
+    acc["componentType"] = kFloat;
+    acc["bufferView"] = builder.addVertices(data, n, 8);
+  }
+  return acc;
+}
+
+// The triangles' indices: uint16 when every index fits below 65535 (the
+// restart value is not allowed), else uint32.
+json indexAccessor(BinaryBuilder& builder, const TileMesh& mesh) {
+  const size_t n = mesh.positions.size();
+  const size_t indexSize = n <= 65535 ? 2 : 4;
+  std::vector<uint32_t> indices;
+  indices.reserve(mesh.triangles.size() * 3);
+  uint32_t imin = std::numeric_limits<uint32_t>::max(), imax = 0;
+  for (const Tri& t : mesh.triangles) {
+    for (uint32_t v : t.v) {
+      indices.push_back(v);
+      imin = std::min(imin, v);
+      imax = std::max(imax, v);
+    }
+  }
+  return {{"bufferView", builder.addIndices(indices, n, indexSize)},
+          {"componentType", indexSize == 2 ? kUnsignedShort : kUnsignedInt},
+          {"count", indices.size()},
+          {"type", "SCALAR"},
+          {"min", {imin}},
+          {"max", {imax}}};
+}
+
+// The mesh, its accessors and its material into `doc` (the node gets its
+// translation, scale and mesh). The binary views are added in a fixed
+// order: positions, texture coordinates, indices, image.
+void addGeometry(json& doc, json& node, BinaryBuilder& builder, const TileMesh& mesh, const std::vector<Uv>& uv,
+                 const std::vector<uint8_t>* jpeg, bool textured, const TileText& tile, const GlbOptions& options) {
+  const YUpPositions y = yUpPositions(mesh);
+  node["translation"] = {y.centre[0], y.centre[1], y.centre[2]};
+  node["mesh"] = 0;
+  json attributes, accessors = json::array();
+  attributes["POSITION"] = accessors.size();
+  accessors.push_back(options.quantize ? quantizedPositionAccessor(builder, y, &node)
+                                       : floatPositionAccessor(builder, y));
+  if (textured) {
+    attributes["TEXCOORD_0"] = accessors.size();
+    accessors.push_back(texcoordAccessor(builder, uv, options.quantize));
+  }
+  json prim = {{"attributes", std::move(attributes)}, {"indices", accessors.size()}, {"material", 0}, {"mode", 4}};
+  accessors.push_back(indexAccessor(builder, mesh));
+  doc["meshes"] = json::array({{{"name", tile.name}, {"primitives", json::array({std::move(prim)})}}});
+  doc["accessors"] = std::move(accessors);
+
+  json pbr = {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}};
+  if (textured) {
+    const int view = builder.addRaw(jpeg->data(), jpeg->size());
+    doc["images"] = json::array({{{"bufferView", view}, {"mimeType", "image/jpeg"}, {"name", tile.textureFile}}});
+    doc["samplers"] = json::array({{{"magFilter", kLinear},
+                                    {"minFilter", kLinearMipmapLinear},
+                                    {"wrapS", kClampToEdge},
+                                    {"wrapT", kClampToEdge}}});
+    doc["textures"] = json::array({{{"sampler", 0}, {"source", 0}}});
+    pbr["baseColorTexture"] = {{"index", 0}, {"texCoord", 0}};
+  } else {
+    pbr["baseColorFactor"] = {0.8, 0.8, 0.8, 1.0};
+  }
+  doc["materials"] = json::array({{{"name", tile.name}, {"pbrMetallicRoughness", std::move(pbr)}}});
+}
+
+// buffers and bufferViews (with meshopt, the empty fallback buffer 1), and
+// the extensions the tile uses, all of them required: quantized types are
+// invalid without KHR_mesh_quantization, the fallback buffer holds no data
+// without EXT_meshopt_compression.
+void addBuffersAndExtensions(json& doc, BinaryBuilder& builder, bool hasGeometry, bool quantize, bool meshopt) {
+  const std::string& bin = builder.bin();
+  if (!bin.empty()) {
+    json buffers = json::array({{{"byteLength", bin.size()}}});
+    if (meshopt && builder.fallbackBytes() > 0) {
+      buffers.push_back({{"byteLength", builder.fallbackBytes()}, {"extensions", {{kMeshopt, {{"fallback", true}}}}}});
+    }
+    doc["buffers"] = std::move(buffers);
+    doc["bufferViews"] = builder.takeViews();
+  }
+  json used = json::array();
+  if (hasGeometry && quantize) used.push_back(kQuantization);
+  if (hasGeometry && meshopt) used.push_back(kMeshopt);
+  if (!used.empty()) {
+    doc["extensionsUsed"] = used;
+    doc["extensionsRequired"] = used;
+  }
+}
+
+// The GLB container: 12-byte header, the JSON chunk padded with spaces, the
+// BIN chunk (when not empty) padded with zeros.
+std::string glbContainer(const json& doc, const std::string& bin) {
+  std::string jsonChunk = doc.dump();
+  padTo4(jsonChunk, ' ');
+  const size_t total = 12 + 8 + jsonChunk.size() + (bin.empty() ? 0 : 8 + bin.size());
+  std::string out;
+  out.reserve(total);
+  appendU32(out, kGlbMagic);
+  appendU32(out, 2);
+  appendU32(out, static_cast<uint32_t>(total));
+  appendU32(out, static_cast<uint32_t>(jsonChunk.size()));
+  appendU32(out, kChunkJson);
+  out += jsonChunk;
+  if (!bin.empty()) {
+    appendU32(out, static_cast<uint32_t>(bin.size()));
+    appendU32(out, kChunkBin);
+    out += bin;
+  }
+  return out;
+}
+
 }  // namespace
 
 bool glbMeshoptAvailable() {
@@ -162,178 +366,11 @@ std::string formatGlb(const TileMesh& mesh, const std::vector<Uv>& uv, const std
   doc["scene"] = 0;
   doc["scenes"] = json::array({{{"nodes", {0}}}});
   json node = {{"name", tile.name}};
-
-  // Positions in the y-up frame, as doubles, and their bounding box.
-  std::vector<std::array<double, 3>> p(n);
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3& v = mesh.positions[i];
-    p[i] = {v.x, v.z, 0.0 - v.y};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = i == 0 ? p[i][a] : std::min(lo[a], p[i][a]);
-      hi[a] = i == 0 ? p[i][a] : std::max(hi[a], p[i][a]);
-    }
-  }
-  const double centre[3] = {(lo[0] + hi[0]) * 0.5, (lo[1] + hi[1]) * 0.5, (lo[2] + hi[2]) * 0.5};
-
   BinaryBuilder builder(meshopt);
-  if (hasGeometry) {
-    json attributes, accessors = json::array();
-    node["translation"] = {centre[0], centre[1], centre[2]};
-    node["mesh"] = 0;
-
-    // POSITION: float32 relative to the centre, or normalized int16 in the
-    // node's [-scale, scale] cube.
-    {
-      float fmin[3], fmax[3];
-      std::vector<uint8_t> data;
-      size_t stride;
-      json acc = {{"count", n}, {"type", "VEC3"}};
-      if (options.quantize) {
-        const double scale = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-3}) * 0.5;
-        node["scale"] = {scale, scale, scale};
-        stride = 8;  // int16 x 3 + 2 bytes padding: attributes are 4-byte aligned
-        data.assign(n * stride, 0);
-        int16_t qmin[3] = {32767, 32767, 32767}, qmax[3] = {-32767, -32767, -32767};
-        for (size_t i = 0; i < n; ++i) {
-          for (int a = 0; a < 3; ++a) {
-            const double t = std::clamp((p[i][a] - centre[a]) / scale, -1.0, 1.0);
-            const auto q = static_cast<int16_t>(std::lround(t * 32767.0));
-            put(data, i * stride + 2 * a, q);
-            qmin[a] = std::min(qmin[a], q);
-            qmax[a] = std::max(qmax[a], q);
-          }
-        }
-        // Normalized accessors state min/max in their integer values.
-        acc["componentType"] = kShort;
-        acc["normalized"] = true;
-        acc["min"] = {qmin[0], qmin[1], qmin[2]};
-        acc["max"] = {qmax[0], qmax[1], qmax[2]};
-      } else {
-        stride = 12;
-        data.assign(n * stride, 0);
-        for (int a = 0; a < 3; ++a) fmin[a] = std::numeric_limits<float>::max(), fmax[a] = -fmin[a];
-        for (size_t i = 0; i < n; ++i) {
-          for (int a = 0; a < 3; ++a) {
-            const float f = static_cast<float>(p[i][a] - centre[a]);
-            put(data, i * stride + 4 * a, f);
-            fmin[a] = std::min(fmin[a], f);
-            fmax[a] = std::max(fmax[a], f);
-          }
-        }
-        acc["componentType"] = kFloat;
-        acc["min"] = floatArray(fmin, 3);
-        acc["max"] = floatArray(fmax, 3);
-      }
-      acc["bufferView"] = builder.addVertices(data, n, stride);
-      attributes["POSITION"] = accessors.size();
-      accessors.push_back(std::move(acc));
-    }
-
-    if (textured) {
-      std::vector<uint8_t> data;
-      json acc = {{"count", n}, {"type", "VEC2"}};
-      if (options.quantize) {
-        data.assign(n * 4, 0);
-        for (size_t i = 0; i < n; ++i) {
-          const double t[2] = {uv[i].u, 1.0 - static_cast<double>(uv[i].v)};
-          for (int a = 0; a < 2; ++a)
-            put(data, i * 4 + 2 * a, static_cast<uint16_t>(std::lround(std::clamp(t[a], 0.0, 1.0) * 65535.0)));
-        }
-        acc["componentType"] = kUnsignedShort;
-        acc["normalized"] = true;
-        acc["bufferView"] = builder.addVertices(data, n, 4);
-      } else {
-        data.assign(n * 8, 0);
-        for (size_t i = 0; i < n; ++i) {
-          put(data, i * 8, uv[i].u);
-          put(data, i * 8 + 4, static_cast<float>(1.0 - static_cast<double>(uv[i].v)));
-        }
-        acc["componentType"] = kFloat;
-        acc["bufferView"] = builder.addVertices(data, n, 8);
-      }
-      attributes["TEXCOORD_0"] = accessors.size();
-      accessors.push_back(std::move(acc));
-    }
-
-    {
-      // uint16 when every index fits below 65535 (the restart value is not allowed).
-      const size_t indexSize = n <= 65535 ? 2 : 4;
-      std::vector<uint32_t> indices;
-      indices.reserve(mesh.triangles.size() * 3);
-      uint32_t imin = std::numeric_limits<uint32_t>::max(), imax = 0;
-      for (const Tri& t : mesh.triangles) {
-        for (uint32_t v : t.v) {
-          indices.push_back(v);
-          imin = std::min(imin, v);
-          imax = std::max(imax, v);
-        }
-      }
-      json acc = {{"bufferView", builder.addIndices(indices, n, indexSize)},
-                  {"componentType", indexSize == 2 ? kUnsignedShort : kUnsignedInt},
-                  {"count", indices.size()},
-                  {"type", "SCALAR"},
-                  {"min", {imin}},
-                  {"max", {imax}}};
-      json prim = {{"attributes", std::move(attributes)}, {"indices", accessors.size()}, {"material", 0}, {"mode", 4}};
-      accessors.push_back(std::move(acc));
-      doc["meshes"] = json::array({{{"name", tile.name}, {"primitives", json::array({std::move(prim)})}}});
-    }
-    doc["accessors"] = std::move(accessors);
-
-    json pbr = {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}};
-    if (textured) {
-      const int view = builder.addRaw(jpeg->data(), jpeg->size());
-      doc["images"] = json::array({{{"bufferView", view}, {"mimeType", "image/jpeg"}, {"name", tile.textureFile}}});
-      doc["samplers"] = json::array({{{"magFilter", kLinear},
-                                      {"minFilter", kLinearMipmapLinear},
-                                      {"wrapS", kClampToEdge},
-                                      {"wrapT", kClampToEdge}}});
-      doc["textures"] = json::array({{{"sampler", 0}, {"source", 0}}});
-      pbr["baseColorTexture"] = {{"index", 0}, {"texCoord", 0}};
-    } else {
-      pbr["baseColorFactor"] = {0.8, 0.8, 0.8, 1.0};
-    }
-    doc["materials"] = json::array({{{"name", tile.name}, {"pbrMetallicRoughness", std::move(pbr)}}});
-  }
+  if (hasGeometry) addGeometry(doc, node, builder, mesh, uv, jpeg, textured, tile, options);
   doc["nodes"] = json::array({std::move(node)});
-
-  const std::string& bin = builder.bin();
-  if (!bin.empty()) {
-    json buffers = json::array({{{"byteLength", bin.size()}}});
-    if (meshopt && builder.fallbackBytes() > 0) {
-      buffers.push_back({{"byteLength", builder.fallbackBytes()}, {"extensions", {{kMeshopt, {{"fallback", true}}}}}});
-    }
-    doc["buffers"] = std::move(buffers);
-    doc["bufferViews"] = builder.takeViews();
-  }
-  json used = json::array();
-  if (hasGeometry && options.quantize) used.push_back(kQuantization);
-  if (hasGeometry && meshopt) used.push_back(kMeshopt);
-  if (!used.empty()) {
-    // Both are required: quantized types are invalid without the first, the
-    // fallback buffer holds no data for the second.
-    doc["extensionsUsed"] = used;
-    doc["extensionsRequired"] = used;
-  }
-
-  std::string jsonChunk = doc.dump();
-  padTo4(jsonChunk, ' ');
-  const size_t total = 12 + 8 + jsonChunk.size() + (bin.empty() ? 0 : 8 + bin.size());
-  std::string out;
-  out.reserve(total);
-  appendU32(out, kGlbMagic);
-  appendU32(out, 2);
-  appendU32(out, static_cast<uint32_t>(total));
-  appendU32(out, static_cast<uint32_t>(jsonChunk.size()));
-  appendU32(out, kChunkJson);
-  out += jsonChunk;
-  if (!bin.empty()) {
-    appendU32(out, static_cast<uint32_t>(bin.size()));
-    appendU32(out, kChunkBin);
-    out += bin;
-  }
-  return out;
+  addBuffersAndExtensions(doc, builder, hasGeometry, options.quantize, meshopt);
+  return glbContainer(doc, builder.bin());
 }
 
 }  // namespace landmesh
