@@ -9,12 +9,13 @@ CPU utilisation, and the most tiles that waited for neighbours at once; then
 (unless --no-check) `landmesh check` on the written tiles: cracks,
 T-junctions, coverage, and the vertical RMSE and maximum error of the pixels
 within 2 sampled pixels of a seam next to the rest.
-The same numbers go to a JSON-lines file (one object per run) so nightly
-scripts can compare them (scripts/compare_bench.py).
+Each run appends one line to bench/results/pipeline.jsonl (the format of
+bench/README.md; --json elsewhere, --no-record for none), which
+scripts/compare_bench.py compares.
 
     bench/pipeline_bench.py [--build build] [--sizes 6000x6000,24480x11570]
-                            [--work /tmp/landmesh-bench] [--json out.jsonl] [--no-check]
-                            [-- extra landmesh run options]
+                            [--work /tmp/landmesh-bench] [--label TEXT] [--json FILE | --no-record]
+                            [--commit ID] [--no-check] [-- extra landmesh run options]
 """
 import argparse
 import json
@@ -23,6 +24,8 @@ import resource
 import subprocess
 import sys
 import time
+
+import bench_results
 
 
 def run(cmd):
@@ -43,7 +46,11 @@ def main():
     ap.add_argument("--sizes", default="6000x6000,24480x11570", help="comma-separated WIDTHxHEIGHT list")
     ap.add_argument("--pixel-size", default="0.2", help="metres per pixel of the synthetic scenes")
     ap.add_argument("--work", default="/tmp/landmesh-bench", help="where scenes and outputs go")
-    ap.add_argument("--json", default=None, help="append one JSON line per run to this file")
+    ap.add_argument("--json", default=bench_results.default_path("pipeline"),
+                    help="append one JSON line per run to this file (default: bench/results/pipeline.jsonl)")
+    ap.add_argument("--no-record", action="store_true", help="append no JSON line")
+    ap.add_argument("--commit", default=None,
+                    help="commit recorded with each line (default: the build folder's source tree, read with git)")
     ap.add_argument("--no-ortho", action="store_true", help="run without the orthophoto (untextured)")
     ap.add_argument("--label", default="", help="free text stored with each JSON line")
     ap.add_argument("--no-check", action="store_true",
@@ -56,6 +63,7 @@ def main():
     for extra in args.extra:
         if extra.startswith("--threads"):
             threads = None
+    commit = args.commit if args.commit is not None else bench_results.source_commit(args.build)
     rows = []
     for size in args.sizes.split(","):
         w, h = (int(v) for v in size.lower().split("x"))
@@ -104,9 +112,13 @@ def main():
                                               "uncovered", "covered_twice", "rmse_seam", "max_error_seam",
                                               "rmse_interior", "max_error_interior"]}
         rows.append(row)
-        if args.json:
-            with open(args.json, "a") as f:
-                f.write(json.dumps(row) + "\n")
+        if not args.no_record:
+            inputs = {"scene": "town", "width": w, "height": h, "pixel_size": float(args.pixel_size),
+                      "ortho": not args.no_ortho, "options": row["options"], "threads": used_threads}
+            figures = {k: v for k, v in row.items() if k not in ("label", "width", "height", "pixel_size", "options",
+                                                                 "threads")}
+            bench_results.append(args.json, bench_results.envelope(args.label, inputs, figures, report["version"],
+                                                                   commit))
     cols = ["size", "wall s", "Mpx/s", "peak MB", "tris out", "removed %", "max err m", "rmse m", "CPU %",
             "tiles", "waiting", "read", "mesh", "simplify", "cut", "stitch", "texture", "write"]
     print("| " + " | ".join(cols) + " |")

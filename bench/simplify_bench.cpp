@@ -9,14 +9,19 @@
 // from above, seconds of the simplify step, and million input pixels per
 // second per core (single-threaded), and how much the process's peak RSS grew
 // during the simplify call (the step's working memory on top of its input
-// mesh, which the caller already holds). A human table, then JSON lines.
+// mesh, which the caller already holds). A human table on stdout.
 // landmesh's rows run simplifyGrid, as the pipeline does (the grid mesh's
 // triangles are read from the grid, never built); the references and the
 // plain heap start from the grid mesh, built outside their timing.
 //
+// Every row, and the work counters of landmesh's rows, are appended as JSON
+// lines to bench/results/simplify.jsonl (format in bench/README.md; --json
+// elsewhere, --no-record for none).
+//
 // Usage: simplify_bench [--ratio F] [--max-error M] [--town-size N]
 //                       [--data DIR] [--wireframe OUT.ppm] [--wireframe-scale S]
 //                       [--repeat K] [--only SUBSTR] [--methods LIST]
+//                       [--label TEXT] [--json FILE | --no-record] [--commit ID]
 // --only keeps the inputs whose name contains SUBSTR; --methods is a comma
 // list of ratio,plain,meshopt,maxerror,greedy,greedyratio (default: the first
 // four; greedy and greedyratio are --simplify-method greedy at the bound and
@@ -29,6 +34,8 @@
 #include <gdal.h>
 #include <meshoptimizer.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -38,6 +45,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "landmesh/grid/grid_mesh.hpp"
@@ -245,6 +253,53 @@ bool writeWireframe(const HeightGrid& g, const TileMesh& m, const std::string& p
   return std::fclose(f) == 0 && ok;
 }
 
+// Output of a shell command's first line, "" when it fails (git outside a checkout).
+std::string firstLine(const std::string& command) {
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return "";
+  char buf[256] = {0};
+  const bool got = std::fgets(buf, sizeof buf, p) != nullptr;
+  pclose(p);
+  std::string s = got ? buf : "";
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+// Short commit of the source tree this program was built from, "-dirty" when
+// tracked files differ from it.
+std::string sourceCommit() {
+  const std::string git = std::string("git -C '") + LANDMESH_SOURCE_DIR + "' ";
+  std::string c = firstLine(git + "rev-parse --short=7 HEAD 2>/dev/null");
+  if (!c.empty() && !firstLine(git + "status --porcelain --untracked-files=no 2>/dev/null").empty()) c += "-dirty";
+  return c;
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// One results line (bench/README.md): what was measured and what came out.
+nlohmann::ordered_json resultLine(const std::string& label, const std::string& commit, nlohmann::ordered_json inputs,
+                          nlohmann::ordered_json figures) {
+  return {{"date", utcNow()},
+          {"version", LANDMESH_VERSION},
+          {"commit", commit},
+          {"host_cores", std::max(1u, std::thread::hardware_concurrency())},
+          {"label", label},
+          {"inputs", std::move(inputs)},
+          {"figures", std::move(figures)}};
+}
+
+double rounded(double v, int digits) {
+  const double s = std::pow(10.0, digits);
+  return std::round(v * s) / s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -253,6 +308,8 @@ int main(int argc, char** argv) {
   std::string data = std::filesystem::path(LANDMESH_SOURCE_DIR) / ".." / "shared" / "data";
   std::string wireframe, only, methods = "ratio,plain,meshopt,maxerror";
   int wireframeScale = 2;
+  std::string runLabel, commit, json = std::filesystem::path(LANDMESH_SOURCE_DIR) / "bench" / "results" / "simplify.jsonl";
+  bool record = true, commitGiven = false;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     auto next = [&]() -> std::string {
@@ -268,6 +325,10 @@ int main(int argc, char** argv) {
     else if (arg == "--repeat") repeat = std::max(1, std::stoi(next()));
     else if (arg == "--only") only = next();
     else if (arg == "--methods") methods = next();
+    else if (arg == "--label") runLabel = next();
+    else if (arg == "--json") json = next();
+    else if (arg == "--no-record") record = false;
+    else if (arg == "--commit") { commit = next(); commitGiven = true; }
     else { std::fprintf(stderr, "simplify_bench: unknown option %s\n", arg.c_str()); return 2; }
   }
   GDALAllRegister();
@@ -333,30 +394,59 @@ int main(int argc, char** argv) {
     std::printf("%-24s %-24s %10lld %9lld %8.3f %8.3f %7lld %8.4f %8.4f %10.2f %8.1f\n", r.input.c_str(), r.method.c_str(),
                 (long long)r.trisIn, (long long)r.trisOut, r.rmse, r.maxErr, (long long)r.flipped, r.seconds,
                 r.cpuSeconds, r.pixels / r.cpuSeconds / 1e6, r.peakMb);
+  if (!commitGiven) commit = sourceCommit();
+  std::vector<nlohmann::ordered_json> lines;
   for (const Row& r : rows)
-    std::printf("{\"input\":\"%s\",\"method\":\"%s\",\"pixels\":%lld,\"triangles_in\":%lld,\"triangles_out\":%lld,"
-                "\"rmse\":%.6f,\"max_error\":%.6f,\"flipped\":%lld,\"seconds\":%.6f,\"cpu_seconds\":%.6f,\"mpx_per_s_per_core\":%.4f,\"peak_rss_growth_mb\":%.1f}\n",
-                r.input.c_str(), r.method.c_str(), (long long)r.pixels, (long long)r.trisIn, (long long)r.trisOut,
-                r.rmse, r.maxErr, (long long)r.flipped, r.seconds, r.cpuSeconds, r.pixels / r.cpuSeconds / 1e6, r.peakMb);
+    lines.push_back(resultLine(runLabel, commit, {{"input", r.input}, {"method", r.method}},
+                               {{"pixels", r.pixels},
+                                {"triangles_in", r.trisIn},
+                                {"triangles_out", r.trisOut},
+                                {"rmse", rounded(r.rmse, 6)},
+                                {"max_error", rounded(r.maxErr, 6)},
+                                {"flipped", r.flipped},
+                                {"seconds", rounded(r.seconds, 6)},
+                                {"cpu_seconds", rounded(r.cpuSeconds, 6)},
+                                {"mpx_per_s_per_core", rounded(r.pixels / r.cpuSeconds / 1e6, 4)},
+                                {"peak_rss_growth_mb", rounded(r.peakMb, 1)}}));
 
   // Where the time goes (landmesh rows, town tile first): per-phase CPU seconds and work counters.
   for (const Input& in : inputs) {
-    for (int mode = 0; mode < 2; ++mode) {
+    for (int m = 0; m < 2; ++m) {
       SimplifyOptions o;
-      if (mode == 0) o.ratio = ratio; else o.maxError = maxError;
+      if (m == 0) o.ratio = ratio; else o.maxError = maxError;
       o.refitBorderHeights = true;
       SimplifyStats st;
       simplifyGrid(in.grid, o, &st);
-      std::printf("{\"input\":\"%s\",\"mode\":\"%s\",\"after_predecimation\":%lld,\"bucket_collapses\":%lld,"
-                  "\"heap_collapses\":%lld,\"rejected\":%lld,\"edge_evaluations\":%lld,\"pixel_checks\":%lld,"
-                  "\"edge_flips\":%lld,\"witness_rejects\":%lld,\"placement_fallbacks\":%lld,"
-                  "\"predecimate_s\":%.4f,\"setup_s\":%.4f,\"bucket_s\":%.4f,\"heap_s\":%.4f,\"flip_s\":%.4f}\n",
-                  in.name.c_str(), mode == 0 ? "ratio" : "max-error", (long long)st.trianglesAfterPredecimation,
-                  (long long)st.bucketCollapses, (long long)st.heapCollapses, (long long)st.rejectedByError,
-                  (long long)st.edgeEvaluations, (long long)st.pixelChecks, (long long)st.edgeFlips,
-                  (long long)st.witnessRejects, (long long)st.placementFallbacks, st.predecimateSeconds, st.setupSeconds, st.bucketSeconds,
-                  st.heapSeconds, st.flipSeconds);
+      char mode[64];
+      if (m == 0) std::snprintf(mode, sizeof mode, "ratio %.3g", ratio);
+      else std::snprintf(mode, sizeof mode, "max-error %.3g", maxError);
+      lines.push_back(resultLine(runLabel, commit, {{"input", in.name}, {"counters", mode}},
+                                 {{"after_predecimation", st.trianglesAfterPredecimation},
+                                  {"bucket_collapses", st.bucketCollapses},
+                                  {"heap_collapses", st.heapCollapses},
+                                  {"rejected", st.rejectedByError},
+                                  {"edge_evaluations", st.edgeEvaluations},
+                                  {"pixel_checks", st.pixelChecks},
+                                  {"edge_flips", st.edgeFlips},
+                                  {"witness_rejects", st.witnessRejects},
+                                  {"placement_fallbacks", st.placementFallbacks},
+                                  {"predecimate_s", rounded(st.predecimateSeconds, 4)},
+                                  {"setup_s", rounded(st.setupSeconds, 4)},
+                                  {"bucket_s", rounded(st.bucketSeconds, 4)},
+                                  {"heap_s", rounded(st.heapSeconds, 4)},
+                                  {"flip_s", rounded(st.flipSeconds, 4)}}));
     }
+  }
+
+  if (record) {
+    std::ofstream f(json, std::ios::app);
+    for (const nlohmann::ordered_json& line : lines) f << line.dump() << "\n";
+    f.close();
+    if (!f) {
+      std::fprintf(stderr, "simplify_bench: cannot append to %s\n", json.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "appended %zu lines to %s\n", lines.size(), json.c_str());
   }
 
   if (!wireframe.empty()) {

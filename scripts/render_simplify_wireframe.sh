@@ -12,6 +12,6 @@ out=${2:?usage: $0 BUILD_DIR OUT.png [MAX_ERROR]}
 maxerr=${3:-0.5}
 ppm=$(mktemp --suffix=.ppm)
 trap 'rm -f "$ppm" "$ppm.aux.xml"' EXIT
-"$build/bench/simplify_bench" --repeat 1 --max-error "$maxerr" --wireframe "$ppm" --wireframe-scale 1 > /dev/null
+"$build/bench/simplify_bench" --no-record --repeat 1 --max-error "$maxerr" --wireframe "$ppm" --wireframe-scale 1 > /dev/null
 gdal_translate -q -of PNG -co ZLEVEL=9 "$ppm" "$out"
 echo "wrote $out"
