@@ -111,6 +111,11 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs* a) {
           ->check(kFraction);
   maxError->excludes(a->ratioOption);
   cmd->add_flag("--no-simplify", a->noSimplify, "Keep the full grid mesh (two triangles per sampled pixel)");
+  cmd->add_option("--fill-holes", run.fillHoles,
+                  "Fill nodata holes up to PX sampled pixels across (their bounding box) before meshing; larger "
+                  "holes stay open (0 = off, at most a tile)")
+      ->capture_default_str()
+      ->check(atLeastZero("sampled pixels"));
   cmd->add_option("--simplify-method", a->simplifyMethod,
                   "qem: the paper's improved quadric error metric; greedy: greedy insertion alone (the same "
                   "--max-error bound, several times faster, several times the triangles)")

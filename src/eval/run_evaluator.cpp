@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval_inputs.hpp"
+#include "landmesh/fill/fill_small_holes.hpp"
 #include "obj_reader.hpp"
 
 namespace landmesh {
@@ -37,6 +38,7 @@ struct RunLayout {
   std::array<double, 3> origin{};
   int64_t Cs = 0, Ws = 0, Hs = 0, Nw = 0, Nh = 0;
   int64_t sampling = 1;
+  int64_t fillHoles = 0;  // options.fill_holes (sampled pixels; 0 when absent)
 };
 
 Status readRunLayout(const fs::path& path, RunLayout* out) {
@@ -58,6 +60,9 @@ Status readRunLayout(const fs::path& path, RunLayout* out) {
     out->sampling = 1;
     if (j.contains("options") && j["options"].contains("sampling"))
       out->sampling = j["options"]["sampling"].get<int64_t>();
+    out->fillHoles = 0;
+    if (j.contains("options") && j["options"].contains("fill_holes"))
+      out->fillHoles = j["options"]["fill_holes"].get<int64_t>();
   } catch (const nlohmann::json::exception& e) {
     return Status::badInput(name + ": " + e.what());
   }
@@ -402,6 +407,9 @@ struct RasterPass {
   std::vector<char> sampled;    // error measured once per pixel
   ErrorAccumulator errAll, errSeam, errInterior;
   int64_t nodataTouching = 0;
+  // --fill-holes: the pixels the run filled (empty: none), measured apart.
+  const std::vector<uint8_t>* filled = nullptr;
+  ErrorAccumulator errFilled;
 };
 
 // The texture of one tile as it is being measured.
@@ -465,8 +473,12 @@ void rasteriseTriangle(RasterPass& p, const Vec3& A, const Vec3& B, const Vec3& 
       measured = 1;
       const double b0 = w0 / std::abs(a2), b1 = w1 / std::abs(a2), b2 = 1.0 - b0 - b1;
       const double e = b0 * A.z + b1 * B.z + b2 * C.z - dsm.at(i, j);
-      p.errAll.add(e);
-      (p.seamCol[static_cast<size_t>(i)] || p.seamRow[static_cast<size_t>(j)] ? p.errSeam : p.errInterior).add(e);
+      if (p.filled && (*p.filled)[static_cast<size_t>(j * dsm.Ws + i)]) {
+        p.errFilled.add(e);  // against the filled height, not the DSM's
+      } else {
+        p.errAll.add(e);
+        (p.seamCol[static_cast<size_t>(i)] || p.seamRow[static_cast<size_t>(j)] ? p.errSeam : p.errInterior).add(e);
+      }
       if (!uvOk) continue;
       const double u = b0 * us[0] + b1 * us[1] + b2 * us[2];
       const double v = b0 * vs[0] + b1 * vs[1] + b2 * vs[2];
@@ -573,10 +585,28 @@ nlohmann::json EvalReport::toJson() const {
   j["rmse_interior"] = num(rmseInterior);
   j["max_error_interior"] = num(maxErrorInterior);
   j["textured_tiles"] = texturedTiles;
+  j["filled_pixels"] = filledPixels;
+  j["rmse_filled"] = num(rmseFilled);
+  j["max_error_filled"] = num(maxErrorFilled);
   j["texture_samples"] = textureSamples;
   j["texture_mean_abs"] = num(textureMeanAbs);
   j["texture_worst_tile_mean_abs"] = num(textureWorstTileMeanAbs);
   return j;
+}
+
+// The run's --fill-holes applied to the whole sampled DSM at once (no
+// tiles, no windows): the filled pixels get their heights and a flag in
+// `filled`. Returns how many were filled.
+int64_t fillAsTheRunDid(int64_t fillHoles, SampledDsm& dsm, std::vector<uint8_t>* filled) {
+  filled->clear();
+  if (fillHoles <= 0) return 0;
+  std::vector<float> z(dsm.z.begin(), dsm.z.end());
+  filled->assign(z.size(), 0);
+  const int64_t n = fillSmallHoles(z.data(), static_cast<int>(dsm.Ws), static_cast<int>(dsm.Hs),
+                                   static_cast<int>(fillHoles), OpenSides{}, filled->data());
+  for (std::size_t k = 0; k < z.size(); ++k)
+    if ((*filled)[k]) dsm.z[k] = z[k];
+  return n;
 }
 
 Status evaluateRun(const EvalOptions& options, EvalReport* out) {
@@ -593,6 +623,8 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
   SampledDsm dsm;
   LANDMESH_RETURN_IF_ERROR(eval::readSampledDsm(options.dsmPath, layout.sampling, &dsm));
   LANDMESH_RETURN_IF_ERROR(checkLayoutAgainstDsm(options, reportPath, layout, dsm));
+  std::vector<uint8_t> filled;
+  rep.filledPixels = fillAsTheRunDid(options.fillHoles >= 0 ? options.fillHoles : layout.fillHoles, dsm, &filled);
   RgbImage ortho;
   const bool haveOrtho = !options.orthoPath.empty();
   if (haveOrtho) LANDMESH_RETURN_IF_ERROR(eval::readOrtho(options.orthoPath, &ortho));
@@ -629,7 +661,9 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
                   {},
                   {},
                   {},
-                  0};
+                  0,
+                  filled.empty() ? nullptr : &filled,
+                  {}};
   double texSum = 0;
   LANDMESH_RETURN_IF_ERROR(rasteriseTiles(pass, tiles, pos, welded, &rep, &texSum));
   rep.nodataTouching = pass.nodataTouching;
@@ -639,6 +673,7 @@ Status evaluateRun(const EvalOptions& options, EvalReport* out) {
   rep.rmse = pass.errAll.rmse(), rep.maxError = pass.errAll.maxOrNan();
   rep.rmseSeam = pass.errSeam.rmse(), rep.maxErrorSeam = pass.errSeam.maxOrNan();
   rep.rmseInterior = pass.errInterior.rmse(), rep.maxErrorInterior = pass.errInterior.maxOrNan();
+  rep.rmseFilled = pass.errFilled.rmse(), rep.maxErrorFilled = pass.errFilled.maxOrNan();
   rep.textureMeanAbs = rep.textureSamples ? texSum / static_cast<double>(rep.textureSamples) : std::nan("");
   *out = rep;
   return Status::ok();

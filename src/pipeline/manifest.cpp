@@ -23,6 +23,8 @@ nlohmann::json tileRecord(const TileResult& r) {
           {"samples", r.error.samples},
           {"zmin", r.zmin},
           {"zmax", r.zmax},
+          {"filled_pixels", r.filledPixels},
+          {"open_pixels", r.openPixels},
           {"files", files}};
 }
 
@@ -36,6 +38,8 @@ bool parseTileRecord(const nlohmann::json& j, TileResult* r) {
     r->error.samples = j.at("samples").get<int64_t>();
     r->zmin = j.at("zmin").get<double>();
     r->zmax = j.at("zmax").get<double>();
+    r->filledPixels = j.value("filled_pixels", int64_t{0});
+    r->openPixels = j.value("open_pixels", int64_t{0});
     r->files.clear();
     for (const auto& [name, sum] : j.at("files").items()) r->files.emplace_back(name, std::stoull(sum.get<std::string>()));
     r->status = Status::ok();

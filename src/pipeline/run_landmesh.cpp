@@ -64,6 +64,13 @@ Status prepareContext(const RunConfig& config, RunContext* ctx) {
   }
   LANDMESH_RETURN_IF_ERROR(validateInputs(ctx->dsm, ctx->ortho ? &*ctx->ortho : nullptr));
   LANDMESH_RETURN_IF_ERROR(makeTilePlan(ctx->dsm.width, ctx->dsm.height, config.tiling, &ctx->plan));
+  if (config.fillHoles < 0)
+    return Status::badInput("--fill-holes: must be >= 0 sampled pixels, got " + std::to_string(config.fillHoles));
+  // The fill reads a margin of PX around each window: up to a tile's width
+  // it costs a few rows of pixels; a hole wider than a tile is no small hole.
+  if (config.fillHoles > ctx->plan.Cs)
+    return Status::badInput("--fill-holes " + std::to_string(config.fillHoles) + " is larger than a tile (Cs = " +
+                            std::to_string(ctx->plan.Cs) + " sampled pixels); holes that wide are not small");
   ctx->frame = makeRasterFrame(ctx->dsm, config.tiling.sampling);
   ctx->origin[0] = ctx->dsm.west();
   ctx->origin[1] = ctx->dsm.south();

@@ -96,7 +96,7 @@ std::vector<std::string> RunTotals::writtenTileNames() const {
 nlohmann::json RunTotals::tilesJson(nlohmann::json* report) const {
   std::lock_guard lock(mutex_);
   nlohmann::json list = nlohmann::json::array(), failed = nlohmann::json::array();
-  int64_t in = 0, out = 0, samples = 0;
+  int64_t in = 0, out = 0, samples = 0, filled = 0, open = 0;
   double sumSq = 0, maxErr = 0;
   StageSeconds stages;
   for (std::size_t i = 0; i < results_.size(); ++i) {
@@ -113,6 +113,10 @@ nlohmann::json RunTotals::tilesJson(nlohmann::json* report) const {
       t["triangles_out"] = r.trianglesOut;
       t["rmse"] = r.error.rmse;
       t["max_error"] = r.error.max;
+      t["filled_pixels"] = r.filledPixels;
+      t["open_pixels"] = r.openPixels;
+      filled += r.filledPixels;
+      open += r.openPixels;
       in += r.trianglesIn;
       out += r.trianglesOut;
       samples += r.error.samples;
@@ -131,6 +135,7 @@ nlohmann::json RunTotals::tilesJson(nlohmann::json* report) const {
   (*report)["rmse"] = samples > 0 ? std::sqrt(sumSq / static_cast<double>(samples)) : 0.0;
   (*report)["max_error"] = maxErr;
   (*report)["error_samples"] = samples;
+  (*report)["holes"] = {{"filled_pixels", filled}, {"open_pixels", open}};
   (*report)["stage_thread_seconds"] = {{"read", stages.read},         {"mesh", stages.mesh},
                                        {"simplify", stages.simplify}, {"cut", stages.cut},
                                        {"stitch", stages.stitch},     {"texture", stages.texture},
@@ -172,7 +177,7 @@ nlohmann::json runFingerprint(const RunContext& ctx) {
                              c.simplifyOptions.colorWeight};
   // Named only when not the default, so that earlier runs' folders still resume.
   if (c.simplifyOptions.method != SimplifyMethod::kImproved) simplify.push_back(simplifyMethodName(c.simplifyOptions.method));
-  return {{"version", LANDMESH_VERSION},
+  nlohmann::json fingerprint = {{"version", LANDMESH_VERSION},
           {"dsm", file(c.dsmPath)},
           {"ortho", file(c.orthoPath)},
           {"tiling", {c.tiling.tileSize, c.tiling.overlap, c.tiling.sampling}},
@@ -181,6 +186,8 @@ nlohmann::json runFingerprint(const RunContext& ctx) {
           {"formats", formatNames(c.formats)},
           {"glb_compression", glbCompressionName(c.glb)},
           {"jpeg_quality", c.jpegQuality}};
+  if (c.fillHoles > 0) fingerprint["fill_holes"] = c.fillHoles;
+  return fingerprint;
 }
 
 double peakRssMb() {
@@ -216,7 +223,8 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
                             {"dense_tiles", tokens},
                             {"jpeg_quality", c.jpegQuality},
                             {"color_weight", c.simplifyOptions.colorWeight},
-                            {"stitch_epsilon", c.stitchOptions.epsilon}};
+                            {"stitch_epsilon", c.stitchOptions.epsilon},
+                            {"fill_holes", c.fillHoles}};
   if (c.simplifyOptions.ratio > 0) {
     options["ratio"] = c.simplifyOptions.ratio;
     options["max_error"] = nullptr;

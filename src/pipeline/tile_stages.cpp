@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <tuple>
 
 #include "landmesh/cut/cut_to_core.hpp"
+#include "landmesh/fill/fill_small_holes.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/io/gltf_writer.hpp"
@@ -55,10 +57,67 @@ SeamLine RunContext::seamLine(TileKey k, Side side) const {
   }
 }
 
+namespace {
+
+// The part `inner` (sampled pixels of the raster) of `wide`, which holds the
+// larger rectangle `outer`.
+void cropGrid(const HeightGrid& wide, const PixelRect& outer, const PixelRect& inner, HeightGrid* out) {
+  const int dx = static_cast<int>(inner.x0 - outer.x0), dy = static_cast<int>(inner.y0 - outer.y0);
+  out->width = static_cast<int>(inner.width());
+  out->height = static_cast<int>(inner.height());
+  out->z.resize(static_cast<std::size_t>(out->width) * static_cast<std::size_t>(out->height));
+  for (int j = 0; j < out->height; ++j)
+    std::copy_n(wide.z.begin() + static_cast<std::ptrdiff_t>(wide.index(dx, dy + j)), out->width,
+                out->z.begin() + static_cast<std::ptrdiff_t>(out->index(0, j)));
+  out->xs.assign(wide.xs.begin() + dx, wide.xs.begin() + dx + out->width);
+  out->ys.assign(wide.ys.begin() + dy, wide.ys.begin() + dy + out->height);
+  out->colors.clear();
+}
+
+// Reads the heights of `window` with --fill-holes PX applied: the window is
+// read with a margin of PX sampled pixels (clipped to the raster), the small
+// holes of that wider grid are filled, and the window is kept. By
+// fillSmallHoles' window contract the kept heights are those of the whole
+// raster filled at once, whatever the tile size, overlap or thread count.
+// `filled` gets a flag per sampled pixel of the window.
+Status readFilledHeights(const RunContext& ctx, TileReader& reader, const PixelRect& window, HeightGrid* grid,
+                         std::vector<uint8_t>* filled) {
+  const int64_t px = ctx.config.fillHoles;
+  const PixelRect wide{std::max<int64_t>(0, window.x0 - px), std::max<int64_t>(0, window.y0 - px),
+                       std::min(ctx.plan.Ws, window.x1 + px), std::min(ctx.plan.Hs, window.y1 + px)};
+  HeightGrid read;
+  LANDMESH_RETURN_IF_ERROR(reader.readHeights(wide, &read));
+  const OpenSides open{wide.x0 > 0, wide.x1 < ctx.plan.Ws, wide.y0 > 0, wide.y1 < ctx.plan.Hs};
+  std::vector<uint8_t> flags(read.z.size(), 0);
+  fillSmallHoles(read.z.data(), read.width, read.height, static_cast<int>(px), open, flags.data());
+  cropGrid(read, wide, window, grid);
+  filled->assign(grid->z.size(), 0);
+  const int dx = static_cast<int>(window.x0 - wide.x0), dy = static_cast<int>(window.y0 - wide.y0);
+  for (int j = 0; j < grid->height; ++j)
+    std::copy_n(flags.begin() + static_cast<std::ptrdiff_t>(read.index(dx, dy + j)), grid->width,
+                filled->begin() + static_cast<std::ptrdiff_t>(grid->index(0, j)));
+  return Status::ok();
+}
+
+}  // namespace
+
 void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile) {
   StageTimer timer(tile.result.seconds.read);
   const PixelRect window = ctx.plan.meshWindow(tile.result.key);
-  Status s = reader.readHeights(window, &tile.grid);
+  std::vector<uint8_t> filled;
+  Status s = ctx.config.fillHoles > 0 ? readFilledHeights(ctx, reader, window, &tile.grid, &filled)
+                                      : reader.readHeights(window, &tile.grid);
+  if (s.isOk()) {
+    // The core's filled and still open pixels (cores partition the raster,
+    // so the tiles' counts add up to the raster's).
+    const PixelRect core = ctx.plan.core(tile.result.key);
+    for (int64_t j = core.y0 - window.y0; j < core.y1 - window.y0; ++j)
+      for (int64_t i = core.x0 - window.x0; i < core.x1 - window.x0; ++i) {
+        const std::size_t k = tile.grid.index(static_cast<int>(i), static_cast<int>(j));
+        tile.result.openPixels += std::isnan(tile.grid.z[k]);
+        if (!filled.empty()) tile.result.filledPixels += filled[k];
+      }
+  }
   // Colours join the simplification error (kGreedy has none).
   const SimplifyOptions& so = ctx.config.simplifyOptions;
   const bool wantColors =

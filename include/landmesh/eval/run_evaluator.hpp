@@ -11,7 +11,8 @@
 //     sampled pixel centres, ties on shared edges broken by a tiny shift of
 //     the test point towards the raster interior);
 //   - vertical error |mesh z - DSM z| at every covered valid pixel centre,
-//     overall and split into the seam band around core boundaries vs the rest;
+//     overall and split into the seam band around core boundaries vs the rest
+//     (with --fill-holes: at the DSM's own valid pixels; the filled ones apart);
 //   - texture error: each tile's JPEG sampled through the interpolated (u, v),
 //     compared with the orthophoto at the same ground point.
 //
@@ -40,6 +41,13 @@ struct EvalOptions {
   // (1 if absent). A value that contradicts report.json is bad input.
   int sampling = 0;
   int seamBand = 2;  // sampled pixels each side of a core boundary counted as "seam"
+  // --fill-holes of the run, sampled pixels. -1: take options.fill_holes
+  // from report.json (0 if absent). With PX > 0 the whole sampled DSM is
+  // filled as the run fills it (fillSmallHoles, all at once, no tiles):
+  // topology and coverage are checked against the filled grid, the vertical
+  // error on the originally valid pixels only, and the filled pixels' error
+  // against their filled heights separately.
+  int fillHoles = -1;
 };
 
 struct EvalReport {
@@ -80,6 +88,11 @@ struct EvalReport {
   double rmse = 0, maxError = 0;  // all samples
   double rmseSeam = 0, maxErrorSeam = 0;          // pixels within seamBand of a core boundary
   double rmseInterior = 0, maxErrorInterior = 0;  // all other pixels
+  // With fillHoles: pixels of the sampled DSM filled, and the mesh's error
+  // there against the filled heights (not counted in rmse / maxError, which
+  // measure the DSM's own heights only).
+  int64_t filledPixels = 0;
+  double rmseFilled = 0, maxErrorFilled = 0;
 
   // Texture error, 0..255 per channel (mean over samples and channels); NaN
   // when nothing was compared (no orthophoto, untextured run).

@@ -45,6 +45,10 @@ struct RunConfig {
   std::string outDir;
   TilingParams tiling;
   bool simplify = true;  // false: keep the full grid mesh
+  // --fill-holes: nodata holes at most this many sampled pixels across (their
+  // bounding box) are filled before meshing (fill/fill_small_holes.hpp); 0: off.
+  // 0 .. Cs.
+  int fillHoles = 0;
   SimplifyOptions simplifyOptions;
   StitchOptions stitchOptions;
   OutputFormats formats;

@@ -41,6 +41,8 @@ struct TileResult {
   int64_t trianglesOut = 0;  // written triangles
   VerticalError error;       // simplified + cut tile against its core's pixels
   double zmin = 0, zmax = 0; // height range of the written mesh (metres)
+  int64_t filledPixels = 0;  // sampled pixels of the core filled by --fill-holes
+  int64_t openPixels = 0;    // sampled pixels of the core left without a height (nodata)
   StageSeconds seconds;
   // Files written for the tile (name under DIR/tiles, checksum64 of bytes).
   std::vector<std::pair<std::string, uint64_t>> files;
