@@ -244,17 +244,153 @@ TEST(RunEndToEnd, DsmWithoutATriangleIsSaid) {
   }
 }
 
-TEST(RunEndToEnd, ReportHasTheContractFields) {
+// Every key of report.json the README documents, with values that agree
+// with each other, the plan and the inputs, on a generated textured scene
+// with nodata holes and 3D Tiles (3 x 2 tiles, one parent level above them).
+TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
+  auto scene = test::tempDir("report_scene");
+  TownOptions o;
+  o.width = 384;
+  o.height = 256;
+  o.holeFraction = 0.01;
+  const std::string dsm = (scene / "dsm.tif").string(), ortho = (scene / "ortho.tif").string();
+  ASSERT_TRUE(writeTownGeoTiffs(o, dsm, ortho).isOk());
+  auto out = test::tempDir("report_out");
+  auto r = test::runLandmesh("run --quiet --tile-size 128 --formats vrml,obj,3dtiles --dsm " + dsm + " --ortho " +
+                             ortho + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  auto expectKeys = [](const nlohmann::json& j, std::initializer_list<const char*> keys, const std::string& where) {
+    ASSERT_TRUE(j.is_object()) << where;
+    for (const char* key : keys) EXPECT_TRUE(j.contains(key)) << where << "." << key;
+  };
+  expectKeys(report,
+             {"version", "command", "inputs", "options", "plan", "origin", "crs", "tiles", "triangles_in",
+              "triangles_out", "reduction", "max_error", "rmse", "seconds", "peak_rss_mb", "tile_list", "lod_levels"},
+             "report");
+  EXPECT_EQ(report["version"], LANDMESH_VERSION);
+  EXPECT_NE(report["command"].get<std::string>().find(" run "), std::string::npos) << report["command"];
+  EXPECT_NE(report["command"].get<std::string>().find("--tile-size 128"), std::string::npos) << report["command"];
+
+  // inputs: paths, sizes, CRS, pixel size, bounds, nodata; the DSM's scale and offset.
+  for (const char* input : {"dsm", "ortho"})
+    expectKeys(report["inputs"][input], {"path", "width", "height", "crs", "pixel_size", "bounds", "nodata"},
+               std::string("inputs.") + input);
+  const auto& in = report["inputs"]["dsm"];
+  EXPECT_EQ(in["path"], dsm);
+  EXPECT_EQ(in["width"], 384);
+  EXPECT_EQ(in["height"], 256);
+  EXPECT_EQ(in["crs"], report["crs"]);
+  EXPECT_EQ(report["crs"], "EPSG:" + std::to_string(o.epsg));
+  EXPECT_DOUBLE_EQ(in["pixel_size"][0].get<double>(), o.pixelSize);
+  EXPECT_EQ(in["height_scale_offset"], nlohmann::json::array({1.0, 0.0}));
+  EXPECT_EQ(report["inputs"]["ortho"]["path"], ortho);
+
+  // options, as given and as defaulted.
+  expectKeys(report["options"],
+             {"tile_size", "overlap", "sampling", "max_error", "ratio", "simplify_method", "formats", "threads",
+              "jpeg_quality"},
+             "options");
+  EXPECT_EQ(report["options"]["tile_size"], 128);
+  EXPECT_EQ(report["options"]["simplify_method"], "qem");
+  EXPECT_DOUBLE_EQ(report["options"]["max_error"].get<double>(), 0.5);
+  EXPECT_TRUE(report["options"]["ratio"].is_null());
+
+  // plan: equation (1) and the streaming order.
+  expectKeys(report["plan"], {"Cs", "Ws", "Hs", "Nw", "Nh", "C0", "C1", "C2", "C3", "stream_order"}, "plan");
+  EXPECT_EQ(report["plan"]["Cs"], 128);
+  EXPECT_EQ(report["plan"]["Nw"], 3);
+  EXPECT_EQ(report["plan"]["Nh"], 2);
+  EXPECT_EQ(report["plan"]["stream_order"], "columns");  // fewer rows of tiles than columns, tiled GeoTIFFs
+
+  // origin: the DSM's west and south edges, 0.
+  ASSERT_EQ(report["origin"].size(), 3u);
+  EXPECT_DOUBLE_EQ(report["origin"][0].get<double>(), o.west);
+  EXPECT_DOUBLE_EQ(report["origin"][1].get<double>(), o.north - o.height * o.pixelSize);
+  EXPECT_EQ(report["origin"][2].get<double>(), 0.0);
+
+  // tiles
+  expectKeys(report["tiles"], {"count", "done", "failed", "max_waiting_for_neighbours", "max_waiting_mb", "spilled"},
+             "tiles");
+  EXPECT_EQ(report["tiles"]["count"], 6);
+  EXPECT_EQ(report["tiles"]["done"], 6);
+  EXPECT_TRUE(report["tiles"]["failed"].is_array());
+  EXPECT_TRUE(report["tiles"]["failed"].empty());
+  EXPECT_GE(report["tiles"]["max_waiting_for_neighbours"].get<int>(), 1);
+  EXPECT_LE(report["tiles"]["max_waiting_for_neighbours"].get<int>(), 6);
+  EXPECT_EQ(report["tiles"]["spilled"], 0);
+
+  // Triangles, reduction and error, and the per-tile list they sum up.
+  const int64_t trianglesIn = report["triangles_in"], trianglesOut = report["triangles_out"];
+  EXPECT_GT(trianglesIn, 180000);  // 2 per grid cell, less the holes
+  EXPECT_LE(trianglesIn, 2 * 383 * 255);
+  EXPECT_GT(trianglesOut, 0);
+  EXPECT_LT(trianglesOut, trianglesIn / 10);
+  EXPECT_NEAR(report["reduction"].get<double>(), 1.0 - double(trianglesOut) / double(trianglesIn), 1e-12);
+  EXPECT_GT(report["max_error"].get<double>(), 0.2);
+  EXPECT_LE(report["max_error"].get<double>(), 0.5);
+  EXPECT_GT(report["rmse"].get<double>(), 0.0);
+  EXPECT_LT(report["rmse"].get<double>(), report["max_error"].get<double>());
+  ASSERT_EQ(report["tile_list"].size(), 6u);
+  int64_t sumIn = 0, sumOut = 0;
+  double maxError = 0;
+  for (const auto& t : report["tile_list"]) {
+    expectKeys(t, {"name", "row", "col", "core", "triangles_in", "triangles_out", "rmse", "max_error"}, "tile_list[]");
+    EXPECT_EQ(t["name"], std::to_string(t["row"].get<int>()) + "_" + std::to_string(t["col"].get<int>()));
+    EXPECT_EQ(t["core"].size(), 4u);
+    sumIn += t["triangles_in"].get<int64_t>();
+    sumOut += t["triangles_out"].get<int64_t>();
+    maxError = std::max(maxError, t["max_error"].get<double>());
+  }
+  EXPECT_EQ(sumIn, trianglesIn);
+  EXPECT_EQ(sumOut, trianglesOut);
+  EXPECT_DOUBLE_EQ(maxError, report["max_error"].get<double>());
+
+  // seconds: the total and thread-seconds per stage; peak memory.
+  expectKeys(report["seconds"], {"total", "per_stage_thread_seconds"}, "seconds");
+  EXPECT_GT(report["seconds"]["total"].get<double>(), 0.0);
+  expectKeys(report["seconds"]["per_stage_thread_seconds"],
+             {"read", "mesh", "simplify", "cut", "stitch", "texture", "write"}, "seconds.per_stage_thread_seconds");
+  EXPECT_GT(report["seconds"]["per_stage_thread_seconds"]["simplify"].get<double>(), 0.0);
+  EXPECT_GT(report["peak_rss_mb"].get<double>(), 1.0);
+
+  // lod_levels: one parent level of 2 x 1 tiles over the 3 x 2 leaves.
+  ASSERT_EQ(report["lod_levels"].size(), 2u);
+  int64_t children = trianglesOut;
+  for (std::size_t L = 0; L < report["lod_levels"].size(); ++L) {
+    const auto& level = report["lod_levels"][L];
+    expectKeys(level, {"level", "tiles", "triangles", "children_triangles", "max_error", "sampling", "thread_seconds"},
+               "lod_levels[]");
+    EXPECT_EQ(level["level"], L + 1);
+    EXPECT_EQ(level["sampling"], 1 << (L + 1));
+    EXPECT_EQ(level["children_triangles"], children);
+    EXPECT_LE(level["triangles"].get<int64_t>(), children);
+    EXPECT_LE(level["max_error"].get<double>(), 0.5 * (1 << (L + 1)));
+    expectKeys(level["thread_seconds"], {"build", "all"}, "lod_levels[].thread_seconds");
+    children = level["triangles"].get<int64_t>();
+  }
+  EXPECT_EQ(report["lod_levels"][0]["tiles"], 2);
+  EXPECT_EQ(report["lod_levels"][1]["tiles"], 1);
+
+  // Without --ortho: no JPEG, no texture coordinates in the OBJ; the
+  // report's inputs have no ortho; no lod_levels without 3dtiles.
+  auto untextured = test::tempDir("report_untextured");
+  ASSERT_EQ(test::runLandmesh("run --quiet --tile-size 128 --dsm " + dsm + " --out " + untextured.string()).exitCode, 0);
+  const auto plain = nlohmann::json::parse(test::readText(untextured / "report.json"));
+  EXPECT_FALSE(plain["inputs"].contains("ortho") && !plain["inputs"]["ortho"].is_null());
+  EXPECT_FALSE(plain.contains("lod_levels"));
+  EXPECT_FALSE(std::filesystem::exists(untextured / "tiles" / "0_0.jpg"));
+  EXPECT_EQ(test::readText(untextured / "tiles" / "0_0.obj").find("\nvt "), std::string::npos);
+}
+
+// The real Bresse sample: the report's origin is its GeoTIFF's west and
+// south edges as GDAL reads them.
+TEST(RunEndToEnd, ReportOriginOfARealDsm) {
   LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
   auto out = test::tempDir("bresse_report");
   auto r = test::runLandmesh("run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto report = nlohmann::json::parse(test::readText(out / "report.json"));
-  for (const char* key : {"version", "inputs", "options", "plan", "origin", "tiles", "triangles_in", "triangles_out",
-                          "seconds", "peak_rss_mb", "max_error", "rmse"}) {
-    EXPECT_TRUE(report.contains(key)) << key;
-  }
-  for (const char* key : {"Cs", "Ws", "Hs", "Nw", "Nh", "C0", "C1", "C2", "C3"}) EXPECT_TRUE(report["plan"].contains(key)) << key;
   GDALAllRegister();
   GDALDataset* ds = GDALDataset::Open(dsm.c_str(), GDAL_OF_RASTER);
   ASSERT_NE(ds, nullptr);
@@ -268,34 +404,58 @@ TEST(RunEndToEnd, ReportHasTheContractFields) {
   EXPECT_EQ(report["plan"]["Nh"], 2);
   EXPECT_EQ(report["tiles"]["count"], 8);
   EXPECT_TRUE(report["tiles"]["failed"].empty());
-  // Untextured: no JPEG, and the OBJ has no texture coordinates.
-  EXPECT_FALSE(std::filesystem::exists(out / "tiles" / "0_0.jpg"));
-  EXPECT_EQ(test::readText(out / "tiles" / "0_0.obj").find("\nvt "), std::string::npos);
 }
 
-TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCount) {
-  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
-  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
-  auto one = test::tempDir("threads1"), two = test::tempDir("threads2");
-  const std::string common = "run --quiet --tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho;
-  ASSERT_EQ(test::runLandmesh(common + " --threads 1 --out " + one.string()).exitCode, 0);
-  ASSERT_EQ(test::runLandmesh(common + " --threads 2 --dense-tiles 1 --out " + two.string()).exitCode, 0);
-  // Spilling every waiting tile to disk changes nothing either.
-  auto spill = test::tempDir("threads_spill");
-  ASSERT_EQ(test::runLandmesh(common + " --threads 2 --park-mb 0 --out " + spill.string()).exitCode, 0);
+// The same bytes for 1 thread, 2 threads with one dense tile at a time, and
+// 2 threads with every waiting tile spilled to disk, on `dsm` + `ortho` run
+// with `options`; `minFiles` guards against comparing empty folders.
+void expectByteIdenticalForAnyThreadCount(const std::string& name, const std::string& options, std::size_t minFiles) {
+  auto one = test::tempDir(name + "_threads1"), two = test::tempDir(name + "_threads2");
+  const std::string common = "run --quiet " + options;
+  auto r1 = test::runLandmesh(common + " --threads 1 --out " + one.string());
+  ASSERT_EQ(r1.exitCode, 0) << r1.err;
+  auto r2 = test::runLandmesh(common + " --threads 2 --dense-tiles 1 --out " + two.string());
+  ASSERT_EQ(r2.exitCode, 0) << r2.err;
+  auto spill = test::tempDir(name + "_threads_spill");
+  auto r3 = test::runLandmesh(common + " --threads 2 --park-mb 0 --out " + spill.string());
+  ASSERT_EQ(r3.exitCode, 0) << r3.err;
   auto report = nlohmann::json::parse(test::readText(spill / "report.json"));
   EXPECT_GT(report["tiles"]["spilled"].get<int64_t>(), 0);
   EXPECT_TRUE(std::filesystem::is_empty(spill / ".landmesh" / "tmp"));
-  auto a = test::folderFiles(one, {"report.json", ".landmesh"});
+  // (index.html names the output folder.)
+  auto a = test::folderFiles(one, {"report.json", ".landmesh", "index.html"});
   for (const auto& other : {two, spill}) {
-    auto b = test::folderFiles(other, {"report.json", ".landmesh"});
+    auto b = test::folderFiles(other, {"report.json", ".landmesh", "index.html"});
     ASSERT_EQ(a.size(), b.size());
-    ASSERT_GT(a.size(), 8u * 4u);
+    ASSERT_GT(a.size(), minFiles);
     for (std::size_t i = 0; i < a.size(); ++i) {
       EXPECT_EQ(a[i].first, b[i].first);
       EXPECT_TRUE(a[i].second == b[i].second) << a[i].first << " differs in " << other;
     }
   }
+}
+
+// A generated town with nodata holes, textured, every format (3D Tiles
+// parents included): 5 x 4 tiles of 64 pixels.
+TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCountOnAGeneratedScene) {
+  auto scene = test::tempDir("threads_scene");
+  TownOptions o;
+  o.width = 300;
+  o.height = 250;
+  o.holeFraction = 0.02;
+  o.seed = 7;
+  const std::string dsm = (scene / "dsm.tif").string(), ortho = (scene / "ortho.tif").string();
+  ASSERT_TRUE(writeTownGeoTiffs(o, dsm, ortho).isOk());
+  expectByteIdenticalForAnyThreadCount(
+      "town", "--tile-size 64 --overlap 4 --formats vrml,obj,glb,3dtiles --dsm " + dsm + " --ortho " + ortho,
+      20u * 6u);
+}
+
+TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCountOnBresse) {
+  LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
+  LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);
+  expectByteIdenticalForAnyThreadCount("bresse", "--tile-size 64 --overlap 4 --dsm " + dsm + " --ortho " + ortho,
+                                       8u * 4u);
 }
 
 // A raster wider than tall, stored in tiles, streams column by column: the
