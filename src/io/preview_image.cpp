@@ -117,11 +117,11 @@ std::pair<int, int> previewRows(const PreviewGrid& grid, double ymin, double yma
 }
 
 // libpng with one filter for every row (Sub: each byte less the one of the
-// pixel before) and zlib level 1: a textured 2048 x 2048 preview takes
-// 0.22 s and 7.64 MB this way, against 0.35 s and 7.69 MB through GDAL's
-// PNG driver at the same zlib level (which tries all five filters on every
-// row). libpng reports errors by longjmp to the setjmp of the call under
-// way; no C++ object with a destructor lives in between.
+// pixel before) and zlib level 1: an aerial picture compresses about as well
+// with Sub alone as with the best of all five filters per row (what GDAL's
+// PNG driver tries), in less time. libpng reports errors by
+// longjmp to the setjmp of the call under way; no C++ object with a
+// destructor lives in between.
 PngRowEncoder::~PngRowEncoder() {
   png_structp p = static_cast<png_structp>(png_);
   png_infop i = static_cast<png_infop>(info_);

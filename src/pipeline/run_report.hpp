@@ -1,4 +1,4 @@
-// Totals of a run and the report.json that describes it (DESIGN.md's
+// Totals of a run and the report.json that describes it (docs/contracts.md's
 // contract: version, inputs, options, plan, origin, tiles, triangles,
 // seconds per stage, peak memory, measured error).
 #pragma once

@@ -166,18 +166,13 @@ TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {
 // change to the output, raise the version and put the new pair here. (GCC
 // builds only: another compiler may round differently.) preview.png is not
 // pinned: every run and every resume composes it again from the tiles'
-// patches, so its encoding can change without a version (session 14: libpng
-// instead of GDAL's PNG driver, the same pixels).
+// patches, so its encoding can change without a version (CHANGELOG.md
+// says which versions changed which tiles).
 TEST(Robustness, TilesChangeOnlyWithTheVersion) {
 #if defined(__clang__) || !defined(__GNUC__)
   GTEST_SKIP() << "the pinned bytes are those of a GCC build";
 #else
   static constexpr const char* kVersion = "0.4.0";
-  // Session 14: preview.png no longer summed. Session 15 (0.3.0): ratio
-  // mode's tiles changed (no bulk flip passes); these, error mode's, only in
-  // the version their headers name (checked against 0.2.0's files with the
-  // version replaced: the same bytes). Session 16 (0.4.0): greedy
-  // insertion's height steps change every mode's tiles.
   static constexpr uint64_t kTilesChecksum = 0x495123df35b7d7b8ULL;
   std::string all;
   for (const auto& [name, bytes] : reference())

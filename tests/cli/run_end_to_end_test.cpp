@@ -246,7 +246,7 @@ TEST(RunEndToEnd, DsmWithoutATriangleIsSaid) {
 
 // Every key of report.json the README documents, with values that agree
 // with each other, the plan and the inputs, on a generated textured scene
-// with nodata holes and 3D Tiles (3 x 2 tiles, one parent level above them).
+// with nodata holes and 3D Tiles (3 x 2 tiles, two parent levels above them).
 TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   auto scene = test::tempDir("report_scene");
   TownOptions o;
@@ -266,7 +266,8 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   };
   expectKeys(report,
              {"version", "command", "inputs", "options", "plan", "origin", "crs", "tiles", "triangles_in",
-              "triangles_out", "reduction", "max_error", "rmse", "seconds", "peak_rss_mb", "tile_list", "lod_levels"},
+              "triangles_out", "reduction", "max_error", "rmse", "holes", "seconds", "peak_rss_mb", "tile_list",
+              "lod_levels"},
              "report");
   EXPECT_EQ(report["version"], LANDMESH_VERSION);
   EXPECT_NE(report["command"].get<std::string>().find(" run "), std::string::npos) << report["command"];
@@ -335,7 +336,10 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   int64_t sumIn = 0, sumOut = 0;
   double maxError = 0;
   for (const auto& t : report["tile_list"]) {
-    expectKeys(t, {"name", "row", "col", "core", "triangles_in", "triangles_out", "rmse", "max_error"}, "tile_list[]");
+    expectKeys(t,
+               {"name", "row", "col", "core", "triangles_in", "triangles_out", "rmse", "max_error", "filled_pixels",
+                "open_pixels"},
+               "tile_list[]");
     EXPECT_EQ(t["name"], std::to_string(t["row"].get<int>()) + "_" + std::to_string(t["col"].get<int>()));
     EXPECT_EQ(t["core"].size(), 4u);
     sumIn += t["triangles_in"].get<int64_t>();
@@ -346,6 +350,11 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   EXPECT_EQ(sumOut, trianglesOut);
   EXPECT_DOUBLE_EQ(maxError, report["max_error"].get<double>());
 
+  // holes: none filled (no --fill-holes), the town's nodata pixels open.
+  expectKeys(report["holes"], {"filled_pixels", "open_pixels"}, "holes");
+  EXPECT_EQ(report["holes"]["filled_pixels"], 0);
+  EXPECT_GT(report["holes"]["open_pixels"].get<int64_t>(), 0);
+
   // seconds: the total and thread-seconds per stage; peak memory.
   expectKeys(report["seconds"], {"total", "per_stage_thread_seconds"}, "seconds");
   EXPECT_GT(report["seconds"]["total"].get<double>(), 0.0);
@@ -354,7 +363,7 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   EXPECT_GT(report["seconds"]["per_stage_thread_seconds"]["simplify"].get<double>(), 0.0);
   EXPECT_GT(report["peak_rss_mb"].get<double>(), 1.0);
 
-  // lod_levels: one parent level of 2 x 1 tiles over the 3 x 2 leaves.
+  // lod_levels: level 1 has 2 x 1 tiles over the 3 x 2 leaves, level 2 is the root.
   ASSERT_EQ(report["lod_levels"].size(), 2u);
   int64_t children = trianglesOut;
   for (std::size_t L = 0; L < report["lod_levels"].size(); ++L) {

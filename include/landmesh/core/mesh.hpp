@@ -2,7 +2,7 @@
 //
 // Units and frame (the "raster frame"): x metres east of the DSM's west
 // edge, y metres north of the DSM's south edge, z height in the DSM's units
-// (metres). This is exactly the OBJ contract frame of DESIGN.md, so a vertex
+// (metres). This is exactly the OBJ contract frame of docs/contracts.md, so a vertex
 // needs no conversion on output; the double origin [x0, y0, 0] lives in the
 // run's report. Positions are double so that tile-local arithmetic far from
 // the origin keeps sub-millimetre precision and seam vertices computed from

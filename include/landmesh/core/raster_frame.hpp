@@ -1,7 +1,7 @@
 // RasterFrame: how sampled pixel indices map to the raster frame (metres).
 //
 // The raster frame has its origin at the DSM's south-west corner: x metres
-// east of the west edge, y metres north of the south edge (DESIGN.md's OBJ
+// east of the west edge, y metres north of the south edge (docs/contracts.md's OBJ
 // frame; the absolute origin is [west, south, 0] in the DSM's CRS).
 // A sampled pixel (col i, row j from the north) covers original columns
 // [i*s, min((i+1)*s, W)) and rows [j*s, min((j+1)*s, H)); its vertex sits at

@@ -17,7 +17,7 @@
 //     compared with the orthophoto at the same ground point.
 //
 // Units: metres for positions and errors (the OBJ "raster frame" of
-// DESIGN.md: x east of the DSM's west edge, y north of its south edge), sampled
+// docs/contracts.md: x east of the DSM's west edge, y north of its south edge), sampled
 // pixels for distances on the grid, 0..255 per channel for colour.
 // The DSM is reduced to the sampled grid one strip of s rows at a time; the
 // sampled grid, the orthophoto and all meshes are held in memory, so this is

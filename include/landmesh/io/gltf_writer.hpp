@@ -1,6 +1,6 @@
 // glTF 2.0 binary (.glb) of one tile.
 //
-// Frame (DESIGN.md): glTF is y-up, a vertex of the raster frame (x = E - x0,
+// Frame (docs/contracts.md): glTF is y-up, a vertex of the raster frame (x = E - x0,
 // y = N - y0, z = height; metres) is written as (x, z, -y). That map is a
 // proper rotation, so triangles counter-clockwise seen from above stay
 // counter-clockwise (front-facing) seen from +y. Positions are float32

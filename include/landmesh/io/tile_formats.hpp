@@ -1,7 +1,7 @@
 // Text formats of one tile: OBJ + MTL (z-up) and VRML 2.0 (y-up), plus the
 // VRML root scene that inlines every tile.
 //
-// Coordinates (DESIGN.md): the mesh is in the raster frame (x = E - x0,
+// Coordinates (docs/contracts.md): the mesh is in the raster frame (x = E - x0,
 // y = N - y0, z = height; metres). OBJ writes it as is; VRML writes
 // (x, z, -y). x and y are written with 9 decimals (nanometres: the cut of
 // a needle fan can put seam points micrometres apart), heights
