@@ -48,7 +48,7 @@ if(MESHOPTIMIZER_INCLUDE_DIR AND MESHOPTIMIZER_LIBRARY)
   target_compile_definitions(landmesh_lib PUBLIC LANDMESH_HAVE_MESHOPTIMIZER=1)
 endif()
 
-add_executable(landmesh apps/landmesh/main.cpp apps/landmesh/keep_tile_buffers.cpp)
+add_executable(landmesh apps/landmesh/main.cpp apps/landmesh/keep_tile_buffers.cpp apps/landmesh/stop_on_signal.cpp)
 target_link_libraries(landmesh PRIVATE landmesh_lib CLI11::CLI11)
 landmesh_sanitize(landmesh)
 

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "keep_tile_buffers.hpp"
+#include "stop_on_signal.hpp"
 #include "landmesh/eval/run_evaluator.hpp"
 #include "landmesh/pipeline/progress.hpp"
 #include "landmesh/pipeline/run_landmesh.hpp"
@@ -161,6 +162,7 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs* a) {
 
 int runCommand(RunArgs& a, const std::string& commandLine) {
   RunConfig& run = a.config;
+  run.stop = app::stopOnTerminationSignals();
   // (The validators accepted these strings, so the parsers succeed.)
   if (const Status s = parseFormats(a.formats, &run.formats); !s.isOk()) return report(s);
   if (const Status s = parseGlbCompression(a.glbCompression, &run.glb); !s.isOk()) return report(s);
@@ -173,6 +175,14 @@ int runCommand(RunArgs& a, const std::string& commandLine) {
   run.afterTile = app::trimFreedMemoryEvery(app::kTrimEveryTiles);
   RunOutcome outcome;
   const Status s = runLandmesh(run, &outcome);
+  if (s.isOk() && outcome.interrupted) {
+    char ts[32];
+    const int signal = run.stop->load();
+    std::fprintf(stderr, "%s landmesh: interrupted by %s: %lld of %lld tiles finished in %s; --resume completes it\n",
+                 timestampNow(ts), app::signalName(signal), static_cast<long long>(outcome.tilesDone),
+                 static_cast<long long>(outcome.tilesTotal), run.outDir.c_str());
+    return 128 + signal;
+  }
   if (!outcome.summary.empty()) {
     char ts[32];
     std::fprintf(stderr, "%s landmesh: %s -> %s\n", timestampNow(ts), outcome.summary.c_str(), run.outDir.c_str());

@@ -129,8 +129,12 @@ struct LeafState {
     }
   }
 
-  // The next tile to read, or stop.
+  // The next tile to read, or stop (all read, or the run was asked to stop).
   int64_t nextToRead(oneapi::tbb::flow_control& fc) {
+    if (ctx.config.stop && ctx.config.stop->load() != 0) {
+      fc.stop();
+      return 0;
+    }
     const int64_t i = nextTile.fetch_add(1);
     if (i >= static_cast<int64_t>(toCompute.size())) {
       fc.stop();
@@ -325,6 +329,12 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
+  auto stopped = [&] { return config.stop && config.stop->load() != 0; };
+  if (stopped()) {  // before the folder is touched
+    outcome->interrupted = true;
+    outcome->tilesTotal = ctx.plan.tileCount();
+    return Status::ok();
+  }
   LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume));
   configureBlockCache();
 
@@ -350,6 +360,14 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   PreviewStream preview(ctx);
   runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens, &lod, &preview);
   progress.finish();
+  if (stopped() && totals.done() != tileCount) {
+    // The tiles written are complete and in the manifest; the rest, and
+    // every file that describes the whole run, are left to --resume.
+    outcome->interrupted = true;
+    outcome->tilesDone = totals.done() - totals.failed();
+    outcome->tilesTotal = tileCount;
+    return Status::ok();
+  }
   if (totals.done() != tileCount && totals.fatalStatus().isOk()) {
     totals.fatal(Status::runtime("internal error: " + std::to_string(totals.done()) + " of " +
                                  std::to_string(tileCount) + " tiles left the graph"));

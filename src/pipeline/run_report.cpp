@@ -40,6 +40,13 @@ int64_t RunTotals::done() const {
   return done_;
 }
 
+int64_t RunTotals::failed() const {
+  std::lock_guard lock(mutex_);
+  int64_t n = 0;
+  for (std::size_t i = 0; i < results_.size(); ++i) n += present_[i] && !results_[i].status.isOk();
+  return n;
+}
+
 Status RunTotals::fatalStatus() const {
   std::lock_guard lock(mutex_);
   return fatal_;

@@ -25,6 +25,7 @@ class RunTotals {
   void fatal(const Status& s);
 
   int64_t done() const;
+  int64_t failed() const;  // of done()
   Status fatalStatus() const;
   // kRuntime naming the failed tiles, ok when none failed.
   Status failureStatus() const;

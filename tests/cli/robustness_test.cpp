@@ -1,6 +1,7 @@
-// Nightly-run robustness: SIGKILL at random points then --resume gives the
-// bytes of an uninterrupted run and nothing incomplete ever has a final
-// name; a write failure is named, exits 1, and resumes; a corrupt input block
+// Nightly-run robustness: SIGKILL, SIGTERM and SIGINT at random points
+// then --resume give the bytes of an uninterrupted run and nothing
+// incomplete ever has a final name (SIGTERM and SIGINT stop the run with
+// one line and 143 / 130); a write failure is named, exits 1, and resumes; a corrupt input block
 // fails exactly the tiles that read it.
 #include <gdal_priv.h>
 #include <gdal_utils.h>
@@ -63,8 +64,9 @@ const std::map<std::string, std::string>& reference() {
   return ref;
 }
 
-// Starts landmesh with `args` (split on spaces) and returns its pid.
-pid_t spawn(const std::string& args) {
+// Starts landmesh with `args` (split on spaces) and returns its pid; its
+// stderr goes to `errPath` (/dev/null when empty).
+pid_t spawn(const std::string& args, const std::string& errPath = "") {
   std::vector<std::string> parts{LANDMESH_BINARY};
   std::stringstream in(args);
   for (std::string a; in >> a;) parts.push_back(a);
@@ -73,7 +75,7 @@ pid_t spawn(const std::string& args) {
     std::vector<char*> argv;
     for (auto& p : parts) argv.push_back(p.data());
     argv.push_back(nullptr);
-    freopen("/dev/null", "w", stderr);
+    if (!freopen(errPath.empty() ? "/dev/null" : errPath.c_str(), "w", stderr)) _exit(126);
     execv(argv[0], argv.data());
     _exit(127);
   }
@@ -122,6 +124,68 @@ TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
     for (auto& [name, bytes] : ref) EXPECT_TRUE(got[name] == bytes) << name << " differs after resume, trial " << trial;
   }
   EXPECT_GE(interrupted, 10) << "most kills should land while the run is going";
+}
+
+// SIGTERM and SIGINT at random moments: the run stops taking tiles, ends
+// within seconds with one line and 143 / 130 (or 0 when it had finished),
+// leaves no report.json and nothing incomplete under a final name, and
+// --resume completes it to the uninterrupted run's bytes.
+TEST(Robustness, SignalledRunsStopCleanlyAndResumeToTheSameBytes) {
+  const auto& ref = reference();
+  fs::path timing = test::tempDir("robust_signal_timing");
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(test::runLandmesh(runArgs(timing)).exitCode, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937 rng(143);
+  int interrupted = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const int signal = trial % 2 ? SIGINT : SIGTERM;
+    const std::string what = std::string(signal == SIGINT ? "SIGINT" : "SIGTERM") + ", trial " + std::to_string(trial);
+    fs::path out = test::tempDir("robust_signal_" + std::to_string(trial));
+    fs::remove_all(out);
+    const fs::path err = out.parent_path() / ("robust_signal_err_" + std::to_string(trial) + ".txt");
+    const double delay = std::uniform_real_distribution<double>(0.02, 0.9)(rng) * seconds;
+    pid_t pid = spawn(runArgs(out), err.string());
+    // From the moment the run has its folder (a signal before the process
+    // has set up its handlers ends it like any program).
+    for (int wait = 0; wait < 2000 && !fs::exists(out / ".landmesh"); ++wait)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    kill(pid, signal);
+    const auto signalled = std::chrono::steady_clock::now();
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const double toExit = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+    ASSERT_TRUE(WIFEXITED(status)) << "ended by the signal instead of stopping: " << what;
+    const int code = WEXITSTATUS(status);
+    const std::string line = test::readText(err);
+    if (code == 0) {  // it had finished all its tiles
+      EXPECT_TRUE(fs::exists(out / "report.json")) << what;
+      EXPECT_EQ(outputs(out), ref) << what;
+      continue;
+    }
+    ++interrupted;
+    EXPECT_EQ(code, 128 + signal) << what << ": " << line;
+    EXPECT_LT(toExit, 10.0) << what;
+    EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1) << what << ": " << line;
+    EXPECT_NE(line.find(signal == SIGINT ? "interrupted by SIGINT" : "interrupted by SIGTERM"), std::string::npos)
+        << line;
+    EXPECT_NE(line.find("--resume"), std::string::npos) << line;
+    EXPECT_FALSE(fs::exists(out / "report.json")) << "an interrupted run looks finished: " << what;
+    if (fs::exists(out / "tiles")) {
+      for (auto& [name, bytes] : outputs(out)) {
+        auto it = ref.find(name);
+        ASSERT_NE(it, ref.end()) << name << " is not an output name";
+        EXPECT_TRUE(it->second == bytes) << name << " has its final name but is incomplete: " << what;
+      }
+    }
+    auto resumed = test::runLandmesh(runArgs(out) + " --resume");
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+    auto got = outputs(out);
+    ASSERT_EQ(got.size(), ref.size()) << what;
+    for (auto& [name, bytes] : ref) EXPECT_TRUE(got[name] == bytes) << name << " differs after resume: " << what;
+  }
+  EXPECT_GE(interrupted, 5) << "most signals should land while the run is going";
 }
 
 TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {

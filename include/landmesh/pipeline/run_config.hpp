@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -68,6 +69,12 @@ struct RunConfig {
   // freed memory back to the system); the library makes none. Must not
   // throw; it cannot change any output.
   std::function<void(int64_t tilesDone)> afterTile;
+  // When not null and set non-zero (by the application's signal handler),
+  // the run takes no new tile: the tiles in flight are finished or dropped
+  // (files are atomic, the manifest lists only finished tiles), no scene
+  // file or report.json is written, and runLandmesh returns ok with
+  // RunOutcome::interrupted; --resume completes the folder.
+  const std::atomic<int>* stop = nullptr;
 };
 
 }  // namespace landmesh

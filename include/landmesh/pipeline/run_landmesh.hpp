@@ -13,12 +13,16 @@ namespace landmesh {
 struct RunOutcome {
   nlohmann::json report;   // what report.json holds
   std::string summary;     // one line for the log
+  // Stopped by RunConfig::stop before every tile was done: no report.json.
+  bool interrupted = false;
+  int64_t tilesDone = 0, tilesTotal = 0;  // tiles finished (this run or before) and the plan's
 };
 
 // Runs landmesh. Returns kBadInput (exit 2) before any work for bad options
 // or inputs, with one line naming the file or option; kRuntime (exit 1)
 // when tiles failed (each named in report.json and in the message), after
-// the other tiles were finished; ok otherwise. No process-wide side effect
+// the other tiles were finished; ok otherwise (also when interrupted by
+// RunConfig::stop: then outcome->interrupted). No process-wide side effect
 // (allocator settings are the application's: see RunConfig::afterTile).
 Status runLandmesh(const RunConfig& config, RunOutcome* outcome);
 
