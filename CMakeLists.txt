@@ -10,7 +10,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # No fused multiply-add contraction, whatever -march a user builds with: the
 # simplifier's vector row kernels and their scalar twins must round alike
-# (include/landmesh/simplify/triangle_raster.hpp), and the tiles stay the
+# (include/landmesh/core/triangle_raster.hpp), and the tiles stay the
 # same bytes on every x86-64 machine.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-ffp-contract=off)

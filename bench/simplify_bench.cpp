@@ -48,6 +48,7 @@
 #include <thread>
 #include <vector>
 
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/synth/town_generator.hpp"

@@ -9,6 +9,7 @@ endif()
 
 set(LANDMESH_FUZZ_SANITIZERS address,undefined)
 file(GLOB LANDMESH_FUZZ_KERNEL_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/src/core/*.cpp
   ${PROJECT_SOURCE_DIR}/src/grid/*.cpp
   ${PROJECT_SOURCE_DIR}/src/simplify/*.cpp
   ${PROJECT_SOURCE_DIR}/src/cut/*.cpp

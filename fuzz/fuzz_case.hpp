@@ -40,6 +40,7 @@
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
 #include "landmesh/core/raster_frame.hpp"
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/lod/lod_parent.hpp"

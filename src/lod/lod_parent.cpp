@@ -6,7 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
 
 namespace landmesh {

@@ -13,7 +13,7 @@
 #include "landmesh/io/mesh_codec.hpp"
 #include "landmesh/io/tile_formats.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/texture/texture_tile.hpp"
 
 namespace landmesh {

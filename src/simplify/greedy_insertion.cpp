@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "landmesh/simplify/rtin_predecimate.hpp"
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 
 namespace landmesh {
 namespace {

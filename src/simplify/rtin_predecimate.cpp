@@ -31,7 +31,7 @@
 #include <vector>
 
 #include "landmesh/grid/grid_mesh.hpp"
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 
 namespace landmesh {
 namespace {

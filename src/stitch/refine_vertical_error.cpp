@@ -8,7 +8,7 @@
 #include <unordered_set>
 #include <vector>
 
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 
 namespace landmesh {
 namespace {

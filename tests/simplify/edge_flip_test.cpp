@@ -8,9 +8,10 @@
 #include <set>
 #include <utility>
 
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/synth/town_generator.hpp"
 #include "simplify/simplify_test_support.hpp"
 
@@ -74,41 +75,6 @@ TEST(SimplifyEdgeFlips, RatioModeErrorDoesNotGrow) {
   const VerticalError p = measureVerticalError(plain, g, windowRect(g));
   EXPECT_LT(e.rmse, p.rmse) << "max " << e.max << " vs " << p.max;
   EXPECT_LE(e.max, p.max * 1.1) << "rmse " << e.rmse << " vs " << p.rmse;
-}
-
-// forEachPixelRowInTriangle visits every pixel centre inside the closed
-// triangle once (each row once, one span), none clearly outside.
-TEST(SimplifyTriangleRaster, RowSpansMatchTheInsideTest) {
-  const HeightGrid g = makeGrid(40, 30, 0.5, [](int, int) { return 0.0f; });
-  const GridFrame f = GridFrame::of(g);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> ux(-2, 22), uy(-2, 17);
-  for (int k = 0; k < 300; ++k) {
-    Vec3 a{ux(rng), uy(rng), 0}, b{ux(rng), uy(rng), 0}, c{ux(rng), uy(rng), 0};
-    if (k % 5 == 0) a = {g.xs[3], g.ys[4], 0}, b = {g.xs[20], g.ys[4], 0}, c = {g.xs[3], g.ys[25], 0};  // on centres
-    if (orient2d(a, b, c) < 0) std::swap(b, c);
-    if (!(orient2d(a, b, c) > 1e-6)) continue;
-    std::set<std::pair<int, int>> seen;
-    std::set<int> rows;
-    forEachPixelRowInTriangle(g, f, a, b, c, [&](int row, int lo, int hi) {
-      EXPECT_TRUE(rows.insert(row).second) << "row visited twice";
-      EXPECT_LE(lo, hi);
-      for (int col = lo; col <= hi; ++col) seen.insert({col, row});
-      return true;
-    });
-    const double eps = 1e-3;
-    for (int j = 0; j < g.height; ++j)
-      for (int i = 0; i < g.width; ++i) {
-        const Vec3 p{g.xs[i], g.ys[j], 0};
-        const double len[3] = {std::hypot(b.x - a.x, b.y - a.y), std::hypot(c.x - b.x, c.y - b.y),
-                               std::hypot(a.x - c.x, a.y - c.y)};
-        const double s[3] = {orient2d(a, b, p) / len[0], orient2d(b, c, p) / len[1], orient2d(c, a, p) / len[2]};
-        const bool inside = s[0] >= 0 && s[1] >= 0 && s[2] >= 0;
-        const bool outside = s[0] < -eps || s[1] < -eps || s[2] < -eps;
-        if (inside) EXPECT_TRUE(seen.count({i, j})) << "missed centre " << i << "," << j << " triangle " << k;
-        if (outside) EXPECT_FALSE(seen.count({i, j})) << "extra centre " << i << "," << j << " triangle " << k;
-      }
-  }
 }
 
 }  // namespace

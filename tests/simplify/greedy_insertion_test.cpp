@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "simplify/simplify_test_support.hpp"

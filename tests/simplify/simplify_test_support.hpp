@@ -17,7 +17,7 @@
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
-#include "landmesh/simplify/triangle_raster.hpp"
+#include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/synth/town_generator.hpp"
 
 namespace landmesh::test {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 
 namespace landmesh {

@@ -25,6 +25,7 @@
 
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/lod/border_lines.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"

@@ -13,6 +13,7 @@
 #include "landmesh/core/height_grid.hpp"
 #include "landmesh/core/mesh.hpp"
 #include "landmesh/core/status.hpp"
+#include "landmesh/core/vertical_error.hpp"
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/lod/lod_parent.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"

@@ -263,16 +263,4 @@ TileMesh simplifyTile(const HeightGrid& grid, TileMesh gridMesh, const SimplifyO
 // than the ratio target.
 TileMesh simplifyGrid(const HeightGrid& grid, const SimplifyOptions& options, SimplifyStats* stats = nullptr);
 
-struct VerticalError {
-  double rmse = 0;      // metres
-  double max = 0;       // metres
-  int64_t samples = 0;  // valid pixel centres inside `region` covered by the mesh
-};
-
-// Measures the vertical error of `mesh` against the valid sampled pixel
-// centres of `grid` that lie inside `region` (half-open [xmin,xmax) x
-// (ymin,ymax], metres) and are covered by a triangle. Exact: every sample
-// is interpolated on its triangle.
-VerticalError measureVerticalError(const TileMesh& mesh, const HeightGrid& grid, const Rect& region);
-
 }  // namespace landmesh
