@@ -8,15 +8,15 @@
 //   0 W-1 (mod 80)   1 H-1 (mod 80)   2 tile size C-1 (mod 48)   3 s-1 (mod 3)
 //   4 overlap (mod Cs/2+1)   5 pixel size (index)   6 flags
 //   7 maxError (index)   8 ratio ((b+1)/256)   9 stitch epsilon (index)
-//   10 colour weight   11 planar tolerance   12 height pattern
+//   10 colour weight   11 (unused)   12 height pattern
 //   13 base height   14 height scale   15 invalid-pixel density (/255)
 //   16 invalid blocks (mod 4), then 4 bytes per block (x, y, w, h)
 //   then special pixel count (mod 16), 3 bytes each (index lo, hi, kind)
 //   then 2 x 4 bytes: the seeds of the two tile orders
 //   then the pixel stream (for the byte-driven height patterns).
 // flags: bits 0-1 mode (0 grid only, 1 and 3 maxError, 2 ratio), bit 2
-// colours, bit 3 no pre-decimation, bit 4 plain heap, bit 5 the raster has a
-// nodata value (-9999), bit 6 pre-decimation even on tiny windows, bit 7
+// colours, bit 3 no bulk stage, bit 4 plain heap, bit 5 the raster has a
+// nodata value (-9999), bit 6 the bulk stage even on tiny windows, bit 7
 // greedy insertion alone (SimplifyMethod::kGreedy; bit 4 wins).
 #pragma once
 
@@ -118,12 +118,11 @@ inline FuzzCase decodeFuzzCase(const uint8_t* data, size_t size) {
   const uint8_t flags = in.byte();
   c.mode = (flags & 3) == 0 ? Mode::kGridOnly : (flags & 3) == 2 ? Mode::kRatio : Mode::kMaxError;
   c.colors = flags & 4;
-  c.simplify.predecimate = !(flags & 8);
+  c.simplify.bulkStage = (flags & 8) ? BulkStage::kOff : (flags & 64) ? BulkStage::kAlways : BulkStage::kAuto;
   c.simplify.method = (flags & 16)    ? SimplifyMethod::kPlainHeap
                       : (flags & 128) ? SimplifyMethod::kGreedy
                                       : SimplifyMethod::kImproved;
   c.hasNodata = flags & 32;
-  if (flags & 64) c.simplify.predecimateMinPixels = 0;
   static constexpr double kMaxErrors[] = {0.5, 0.0, 1e-7, 1e-3, 0.05, 0.3, 2.0, 10.0, 1e3, 1e30, 1e-12, 0.5};
   c.simplify.maxError = kMaxErrors[in.byte() % 12];
   c.simplify.ratio = (c.mode == Mode::kRatio) ? (in.byte() + 1) / 256.0 : (in.byte(), 0.0);
@@ -131,8 +130,7 @@ inline FuzzCase decodeFuzzCase(const uint8_t* data, size_t size) {
   c.stitch.epsilon = epsilons[in.byte() % 8];
   static constexpr double kColorWeights[] = {1.0, 0.0, 10.0, 1e-3};
   c.simplify.colorWeight = kColorWeights[in.byte() % 4];
-  static constexpr double kPlanar[] = {0.15, 0.0, 1e-7, 5.0};
-  c.simplify.planarTolerance = kPlanar[in.byte() % 4];
+  in.byte();  // unused: the corpus keeps its layout
   c.pattern = in.byte() % 8;
   static constexpr double kBases[] = {0.0, 100.0, -50.0, 1e30, -1e30, 3e38, 1e-30, 8848.0};
   static constexpr double kScales[] = {1.0, 1e-7, 1e30, 10.0, 0.01, 1e6, 0.0, 1e-3};
@@ -212,8 +210,7 @@ inline std::string describe(const FuzzCase& c) {
     << (c.mode == Mode::kGridOnly ? "grid" : c.mode == Mode::kRatio ? "ratio" : "maxError")
     << " maxError=" << c.simplify.maxError << " ratio=" << c.simplify.ratio << " epsilon=" << c.stitch.epsilon
     << " colors=" << c.colors << " colorWeight=" << c.simplify.colorWeight
-    << " planarTolerance=" << c.simplify.planarTolerance << " predecimate=" << c.simplify.predecimate
-    << " predecimateMinPixels=" << c.simplify.predecimateMinPixels
+    << " bulkStage=" << (c.simplify.bulkStage == BulkStage::kOff ? "off" : c.simplify.bulkStage == BulkStage::kAlways ? "always" : "auto")
     << " plainHeap=" << (c.simplify.method == SimplifyMethod::kPlainHeap)
     << " greedy=" << (c.simplify.method == SimplifyMethod::kGreedy) << " pattern=" << c.pattern
     << " nodata=" << (c.hasNodata ? std::to_string(c.nodata) : std::string("none"));

@@ -176,7 +176,7 @@ LodParent buildLodParent(std::vector<const LodPiece*> children, const LodParentS
   SimplifyOptions so = spec.simplify;
   so.maxError = spec.maxError;
   so.ratio = 0;
-  so.predecimate = false;
+  so.bulkStage = BulkStage::kOff;
   so.bordersSlide = false;
   mesh = simplifyTile(out.grid, std::move(mesh), so);
   const RefineStats refined = refineToMaxError(mesh, out.grid, spec.coreGround, spec.maxError);

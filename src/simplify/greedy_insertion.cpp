@@ -14,9 +14,9 @@
 //   rtin_predecimate (two triangles per power-of-two block, the grid mesh's
 //   own cells next to nodata), so holes keep their exact outline and their
 //   boundary vertices. Either way the window's border lines stay straight.
-//   (The RTIN start for every window cost the town's 528 x 528 windows
-//   about 7 k start triangles in the power-of-two strips of the right and
-//   bottom borders, whose vertices the heap then had to remove again);
+//   (An RTIN start without nodata would put the vertices of its
+//   power-of-two strips along the right and bottom borders, which the heap
+//   then has to remove again);
 // - every predicate (orientation, in-circle, which pixels a triangle
 //   covers) is exact integer arithmetic on the (column, row) lattice, so no
 //   triangle can degenerate or flip and a pixel on an edge is split onto
@@ -168,9 +168,7 @@ void GreedyInserter::rotateTo(uint32_t t, int k) {
 // split there all the same); else the triangle is scanned in full. So
 // every triangle still in the mesh when the insertions stop was scanned in
 // full (the bound holds exactly), and the first, large triangles, which
-// every insertion splits and rescans, cost a sixteenth (town 512^2: 3.1 M
-// instead of 13.1 M pixel visits for its 262 k pixels, 1.2 % more
-// triangles).
+// every insertion splits and rescans, cost a sixteenth.
 void GreedyInserter::scan(uint32_t t) {
   const Tri3& tr = t_[t];
   const LPoint p[3] = {lp(tr.v[0]), lp(tr.v[1]), lp(tr.v[2])};

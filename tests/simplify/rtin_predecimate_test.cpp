@@ -109,10 +109,10 @@ TEST(SimplifyTile, PredecimatedTilesKeepInvariantsAndErrorBound) {
     // locked, so a hole-rich window may stop above the target), within 5 %.
     SimplifyOptions r;
     r.ratio = 0.02;
-    r.predecimate = false;
+    r.bulkStage = BulkStage::kOff;
     SimplifyStats heapOnly;
     simplifyTile(g, in, r, &heapOnly);
-    r.predecimate = true;
+    r.bulkStage = BulkStage::kAuto;
     SimplifyStats st;
     const TileMesh out = simplifyTile(g, in, r, &st);
     expectTileInvariants(in, out, g);

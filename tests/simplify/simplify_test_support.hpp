@@ -248,4 +248,42 @@ inline void expectConforming(const TileMesh& in, const TileMesh& out, const Heig
   EXPECT_EQ(bad, 0) << "open edges inside the footprint (T-junctions or cracks)";
 }
 
+// The RMS over the covered pixel centres of the colour interpolated
+// linearly between the mesh's vertex colours against the pixel's colour
+// (per channel, [0, 1]): what a vertex-coloured mesh shows of the picture.
+inline double colourRmse(const TileMesh& m, const HeightGrid& g) {
+  const GridFrame f = GridFrame::of(g);
+  double sum = 0;
+  int64_t n = 0;
+  for (const Tri& t : m.triangles) {
+    const Vec3 &a = m.positions[t.v[0]], &b = m.positions[t.v[1]], &c = m.positions[t.v[2]];
+    const double area = orient2d(a, b, c);
+    if (!(area > 0)) continue;
+    forEachPixelInTriangle(g, f, a, b, c, [&](int col, int row) {
+      const Vec3 p{g.xs[col], g.ys[row], 0};
+      const double la = orient2d(b, c, p) / area, lb = orient2d(c, a, p) / area, lc = 1 - la - lb;
+      const Rgb &ca = m.colors[t.v[0]], &cb = m.colors[t.v[1]], &cc = m.colors[t.v[2]], &px = g.colors[g.index(col, row)];
+      const double dr = la * ca.r + lb * cb.r + lc * cc.r - px.r, dg = la * ca.g + lb * cb.g + lc * cc.g - px.g,
+                   db = la * ca.b + lb * cb.b + lc * cc.b - px.b;
+      sum += (dr * dr + dg * dg + db * db) / 3;
+      ++n;
+      return true;
+    });
+  }
+  return n > 0 ? std::sqrt(sum / double(n)) : 0;
+}
+
+// FNV-1a over a mesh's bytes (positions, colours, triangles): pins a result.
+inline uint64_t meshHash(const TileMesh& m) {
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&](const void* data, std::size_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  add(m.positions.data(), m.positions.size() * sizeof(Vec3));
+  add(m.colors.data(), m.colors.size() * sizeof(Rgb));
+  add(m.triangles.data(), m.triangles.size() * sizeof(Tri));
+  return h;
+}
+
 }  // namespace landmesh::test

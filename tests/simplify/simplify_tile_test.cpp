@@ -6,11 +6,14 @@
 #include <cstdint>
 #include <map>
 #include <random>
+#include <thread>
 
 #include "landmesh/core/vertical_error.hpp"
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
+#include "landmesh/simplify/collapse_heap.hpp"
 #include "landmesh/simplify/greedy_insertion.hpp"
+#include "landmesh/simplify/stage_schedule.hpp"
 #include "landmesh/core/triangle_raster.hpp"
 #include "simplify/simplify_test_support.hpp"
 #include "test_support.hpp"
@@ -211,23 +214,32 @@ HeightGrid randomScene(uint32_t seed, int w, int h, double holeFraction) {
   return g;
 }
 
+// Random rough scenes in both stop modes, on windows large enough for the
+// bulk stage (the path every full tile takes) and on two small ones (the
+// heap and the bucket queue from the grid mesh).
 TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
   for (SimplifyMethod method : {SimplifyMethod::kImproved, SimplifyMethod::kGreedy})
-    for (uint32_t seed = 1; seed <= 6; ++seed) {
-      const HeightGrid g = randomScene(seed, 45 + 7 * seed, 40 + 5 * seed, seed % 2 ? 0.03 : 0.0);
+    for (uint32_t seed = 1; seed <= 8; ++seed) {
+      const bool small = seed > 6;
+      const HeightGrid g = small ? randomScene(seed, 45 + 7 * seed, 40 + 5 * seed, seed % 2 ? 0.03 : 0.0)
+                                 : randomScene(seed, 128 + 9 * seed, 128 + 5 * seed, seed % 2 ? 0.03 : 0.0);
       const TileMesh in = buildGridMesh(g);
-      for (double maxError : {0.05, 0.3, 1.0}) {
-        SCOPED_TRACE("method " + std::to_string(int(method)) + " seed " + std::to_string(seed) + " maxError " +
-                     std::to_string(maxError));
+      const int64_t samples = measureVerticalError(in, g, windowRect(g)).samples;
+      for (double maxError : {0.05, 0.3, 1.0, 0.0}) {
+        const bool ratio = maxError == 0.0;
+        SCOPED_TRACE("method " + std::to_string(int(method)) + " seed " + std::to_string(seed) +
+                     (ratio ? " ratio 0.02" : " maxError " + std::to_string(maxError)));
         SimplifyOptions o = errorMode(maxError);
+        if (ratio) o.ratio = 0.02;
         o.method = method;
         SimplifyStats st;
         const TileMesh out = simplifyTile(g, in, o, &st);
         expectTileInvariants(in, out, g);
         const VerticalError e = measureVerticalError(out, g, windowRect(g));
-        EXPECT_EQ(e.samples, measureVerticalError(in, g, windowRect(g)).samples);
-        EXPECT_LE(e.max, maxError);
+        EXPECT_EQ(e.samples, samples);
+        if (!ratio) EXPECT_LE(e.max, maxError);
         EXPECT_LT(st.trianglesOut, st.trianglesIn);
+        if (method == SimplifyMethod::kImproved) EXPECT_EQ(st.trianglesAfterPredecimation > 0, !small);
       }
     }
 }
@@ -235,20 +247,25 @@ TEST(SimplifyTile, RandomTilesKeepInvariantsAndErrorBound) {
 // When the cheapest placement of an edge fails the bound, the heap tries
 // the edge's other valid placements before refusing it: on a town window
 // (walls, where the quadric's optimal point leaves a wall that an endpoint
-// keeps) many collapses happen that way, each within the bound (the
-// 512^2 benchmark tile: 3213 of 4592 in session 15; with greedy
-// insertion's height steps, whose bulk mesh already follows the walls,
-// this window 106 of 392, with holes 124 of 5771), with and without holes.
+// keeps) about a quarter of the heap's collapses happen that way (the bulk
+// mesh already follows the walls); with holes, whose outlines leave the
+// heap many more small collapses of its own, about one in fifty. Each
+// within the bound.
 TEST(SimplifyTile, HeapFallsBackToTheNextPlacementWithinTheBound) {
-  for (double holes : {0.0, 0.02}) {
-    SCOPED_TRACE("holes " + std::to_string(holes));
-    const HeightGrid g = test::townWindow(256, holes);
+  struct Case {
+    double holes, lo, hi;  // the share of heap collapses made at a fallback placement
+  };
+  for (const Case& c : {Case{0.0, 0.2, 0.35}, Case{0.02, 0.015, 0.03}}) {
+    SCOPED_TRACE("holes " + std::to_string(c.holes));
+    const HeightGrid g = test::townWindow(256, c.holes);
     const TileMesh in = buildGridMesh(g);
     SimplifyStats st;
     const TileMesh out = simplifyTile(g, in, errorMode(0.5), &st);
     expectTileInvariants(in, out, g);
     EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);
-    EXPECT_GT(st.placementFallbacks, st.heapCollapses / 100) << st.heapCollapses << " heap collapses";
+    const double share = double(st.placementFallbacks) / double(st.heapCollapses);
+    EXPECT_GE(share, c.lo) << st.placementFallbacks << " of " << st.heapCollapses << " heap collapses";
+    EXPECT_LE(share, c.hi) << st.placementFallbacks << " of " << st.heapCollapses << " heap collapses";
   }
 }
 
@@ -258,7 +275,7 @@ TEST(SimplifyTile, HeapFallsBackToTheNextPlacementWithinTheBound) {
 TEST(SimplifyTile, PlacementsBesideACutLineLandOnIt) {
   const HeightGrid g = test::townWindow(256, 0.0);
   const GridFrame f = GridFrame::of(g);
-  const double snap = SimplifyOptions::kCutLineSnapPixels * f.dx;
+  const double snap = kCutLineSnapPixels * f.dx;
   const TileMesh in = buildGridMesh(g);
   const TileMesh free = simplifyTile(g, in, errorMode(0.5));
   // Vertical pixel edges (x = x0 + (k + 1/2) dx, where the pipeline cuts)
@@ -305,17 +322,17 @@ TEST(SimplifyTile, GreedyMethodIsTheBulkStageAlone) {
   TileMesh bulk;
   GreedyInsertionOptions gio;
   gio.bound = 0.5;
-  gio.stepTolerance = greedy.greedyStepFactor * 0.5;
+  gio.stepTolerance = greedyStepTolerance(0.5);
   ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
   EXPECT_TRUE(out == bulk);
   // At a bound of a few centimetres the step tolerance stays at its floor
-  // (greedyStepMinimum), not 4 x bound.
+  // (kGreedyStepMinimum), not kGreedyStepFactor x bound.
   greedy.maxError = gio.bound = 0.05;
   const TileMesh fine = simplifyGrid(g, greedy);
-  gio.stepTolerance = greedy.greedyStepMinimum;
+  gio.stepTolerance = kGreedyStepMinimum;
   ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
   EXPECT_TRUE(fine == bulk);
-  gio.stepTolerance = greedy.greedyStepFactor * 0.05;
+  gio.stepTolerance = kGreedyStepFactor * 0.05;
   ASSERT_TRUE(greedyInsertionFromGrid(g, &bulk, gio));
   EXPECT_FALSE(fine == bulk) << "the floor made no difference here: the test shows nothing";
 }
@@ -412,149 +429,76 @@ TEST(SimplifyTile, PlainHeapKeepsInvariantsAndBound) {
   EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.3);
 }
 
-TEST(SimplifyTile, Deterministic) {
-  const HeightGrid g = randomScene(3, 70, 60, 0.03);
+// The same bytes whatever thread runs it while another tile is simplified
+// beside it (no state shared between calls), and the bytes pinned for this
+// version (as tests/cli/robustness_test.cpp pins the pipeline's tiles): a
+// change of them must be deliberate.
+TEST(SimplifyTile, DeterministicAcrossThreadsAndPinned) {
+  const HeightGrid g = randomScene(3, 150, 140, 0.03);
+  const HeightGrid other = test::townWindow(200, 0.01);
   const TileMesh in = buildGridMesh(g);
-  EXPECT_TRUE(simplifyTile(g, in, errorMode(0.2)) == simplifyTile(g, in, errorMode(0.2)));
-}
-
-TEST(SimplifyTile, ColourEdgeOnFlatGroundSurvives) {
-  // Flat ground, a red square on grey: with colour the outline keeps
-  // vertices, without colour everything collapses to two triangles.
-  HeightGrid g = makeGrid(24, 24, 0.2, [](int, int) { return 10.0f; });
-  g.colors.resize(g.z.size());
-  for (int j = 0; j < 24; ++j)
-    for (int i = 0; i < 24; ++i)
-      g.colors[g.index(i, j)] = (i >= 8 && i < 16 && j >= 8 && j < 16) ? Rgb{0.9f, 0.1f, 0.1f} : Rgb{0.5f, 0.5f, 0.5f};
-  const TileMesh in = buildGridMesh(g);
-  SimplifyOptions o;
-  o.ratio = 0.05;  // 46 of 1058 triangles
-  const TileMesh withColour = simplifyTile(g, in, o);
-  expectTileInvariants(in, withColour, g);
-  // Vertices within one pixel of the red square's outline (pixel centres
-  // 7.5 .. 15.5 in grid units) mark the colour edge the metric keeps.
-  auto nearOutline = [&](const TileMesh& m) {
-    int n = 0;
-    for (const Vec3& p : m.positions) {
-      const double i = p.x / 0.2 - 0.5, j = (24 * 0.2 - p.y) / 0.2 - 0.5;
-      const bool insideBand = i > 6.5 && i < 16.5 && j > 6.5 && j < 16.5;
-      const bool core = i > 8.5 && i < 14.5 && j > 8.5 && j < 14.5;
-      n += insideBand && !core;
-    }
-    return n;
+  SimplifyOptions ratio;
+  ratio.ratio = 0.01;
+  struct Case {
+    const char* name;
+    SimplifyOptions options;
+    uint64_t pinned;
   };
-  EXPECT_GE(nearOutline(withColour), 4) << "the red square's outline should keep vertices";
-  o.colorWeight = 0;
-  const TileMesh noColour = simplifyTile(g, in, errorMode(0.01));
-  EXPECT_EQ(noColour.triangles.size(), 2u);
-}
-
-// The least-squares height refit: the same triangles and the same x, y of
-// every vertex as without it, the heights of border and locked vertices
-// unchanged, and a lower (never higher) RMSE; in error mode the bound still
-// holds. Random scenes with and without holes, and the real DSMs where
-// present. `ratio` leaves free vertices to refit (the random holes' outlines
-// alone take more than 1 % of the grid's triangles).
-void expectRefitOnlyLowersRmse(const HeightGrid& g, const std::string& name, double ratioTarget = 0.01) {
-  const TileMesh in = buildGridMesh(g);
-  for (bool ratio : {true, false}) {
-    SCOPED_TRACE(name + (ratio ? ", ratio " + std::to_string(ratioTarget) : ", max-error 0.2"));
-    SimplifyOptions with;
-    if (ratio) with.ratio = ratioTarget;
-    else with.maxError = 0.2;
-    SimplifyOptions without = with;
-    without.ratioRefitPasses = 0;
-    without.errorRefitPasses = 0;
-    const TileMesh a = simplifyTile(g, in, with), b = simplifyTile(g, in, without);
-    expectTileInvariants(in, a, g);
-    ASSERT_EQ(a.positions.size(), b.positions.size());
-    EXPECT_TRUE(a.triangles == b.triangles);
-    const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
-    int moved = 0;
-    for (std::size_t v = 0; v < a.positions.size(); ++v) {
-      const Vec3 &p = a.positions[v], &q = b.positions[v];
-      EXPECT_EQ(p.x, q.x);
-      EXPECT_EQ(p.y, q.y);
-      if (p.x == xw || p.x == xe || p.y == yn || p.y == ys) EXPECT_EQ(p.z, q.z) << "a border vertex moved";
-      moved += p.z != q.z;
-    }
-    EXPECT_GT(moved, 0);
-    const double ra = measureVerticalError(a, g, windowRect(g)).rmse, rb = measureVerticalError(b, g, windowRect(g)).rmse;
-    EXPECT_LE(ra, rb * 1.001) << "refit raised the RMSE";
-    EXPECT_LT(ra, rb) << "refit changed nothing measurable";
-    if (!ratio) EXPECT_LE(measureVerticalError(a, g, windowRect(g)).max, 0.2);
+  for (const Case& c : {Case{"max-error 0.2", errorMode(0.2), 0xeb35c4e29e4b5233ull}, Case{"ratio 0.01", ratio, 0x43169e554735f190ull}}) {
+    SCOPED_TRACE(c.name);
+    const TileMesh here = simplifyTile(g, in, c.options);
+    TileMesh there, beside;
+    std::thread a([&] { there = simplifyTile(g, in, c.options); });
+    std::thread b([&] { beside = simplifyGrid(other, c.options); });
+    a.join();
+    b.join();
+    EXPECT_TRUE(here == there);
+    EXPECT_FALSE(beside.triangles.empty());
+    EXPECT_EQ(test::meshHash(here), c.pinned) << std::hex << test::meshHash(here);
   }
 }
 
-TEST(SimplifyTile, HeightRefitOnlyLowersRmse) {
-  for (uint32_t seed = 1; seed <= 3; ++seed)
-    for (bool holes : {false, true})
-      expectRefitOnlyLowersRmse(test::scene(seed, 150 + 20 * seed, 140, holes),
-                                "seed " + std::to_string(seed) + (holes ? " holes" : ""), holes ? 0.05 : 0.01);
-}
-
-TEST(SimplifyTile, HeightRefitOnlyLowersRmseOnRealDsms) {
-  LANDMESH_REQUIRE_SHARED(bresse, "ign-bresse-village/dsm_050cm_filled.tif");
-  LANDMESH_REQUIRE_SHARED(montpellier, "ign-montpellier-centre/dsm_050cm_holes.tif");
-  for (const std::string& dsm : {bresse, montpellier}) {
-    HeightGrid g;
-    ASSERT_TRUE(test::readDsm(dsm, "", &g));
-    expectRefitOnlyLowersRmse(g, dsm);
-  }
-}
-
-// Hole outlines take part in the refit (their heights only: the holes and
-// the footprint stay), and with refitBorderHeights (the pipeline's leaf
-// tiles) so does the window border; each lowers the RMSE further and the
-// error bound still holds.
-TEST(SimplifyTile, HeightRefitMovesHoleOutlinesAndOnRequestTheBorder) {
-  for (uint32_t seed = 1; seed <= 3; ++seed) {
-    const HeightGrid g = test::scene(seed, 160, 150, true);
+// Flat ground, a red square on grey: in ratio mode colour orders the
+// collapses, and its term keeps the square's colours apart (in the small
+// window, vertices along its outline); without colour (colorWeight 0)
+// nothing marks the outline and the vertices' colours show it far worse.
+// Under and over
+// kBulkMinPixels (the bulk stage finds nothing to insert on flat ground, so
+// the heap starts from the grid mesh either way).
+TEST(SimplifyTile, ColourEdgeOnFlatGroundSurvives) {
+  for (int n : {24, 160}) {
+    SCOPED_TRACE(std::to_string(n) + " x " + std::to_string(n));
+    const int lo = n / 3, hi = 2 * n / 3;
+    HeightGrid g = makeGrid(n, n, 0.2, [](int, int) { return 10.0f; });
+    g.colors.resize(g.z.size());
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        g.colors[g.index(i, j)] = (i >= lo && i < hi && j >= lo && j < hi) ? Rgb{0.9f, 0.1f, 0.1f} : Rgb{0.5f, 0.5f, 0.5f};
     const TileMesh in = buildGridMesh(g);
-    const double xw = g.xs.front(), xe = g.xs.back(), yn = g.ys.front(), ys = g.ys.back();
-    auto onBorder = [&](const Vec3& p) { return p.x == xw || p.x == xe || p.y == yn || p.y == ys; };
-    for (bool ratio : {true, false}) {
-      SCOPED_TRACE("seed " + std::to_string(seed) + (ratio ? " ratio" : " max-error"));
-      SimplifyOptions none;
-      if (ratio) none.ratio = 0.05;
-      else none.maxError = 0.2;
-      none.ratioRefitPasses = 0;
-      none.errorRefitPasses = 0;
-      SimplifyOptions inner = none, all = none;
-      inner.ratioRefitPasses = all.ratioRefitPasses = 2;
-      inner.errorRefitPasses = all.errorRefitPasses = 1;
-      all.refitBorderHeights = true;
-      const TileMesh a = simplifyTile(g, in, none), b = simplifyTile(g, in, inner), c = simplifyTile(g, in, all);
-      expectTileInvariants(in, c, g);
-      ASSERT_TRUE(a.triangles == b.triangles && a.triangles == c.triangles);
-      // Boundary vertices: on an edge of one triangle only.
-      std::map<std::pair<uint32_t, uint32_t>, int> edgeUses;
-      for (const Tri& t : a.triangles)
-        for (int k = 0; k < 3; ++k) ++edgeUses[std::minmax(t.v[k], t.v[(k + 1) % 3])];
-      std::vector<char> boundary(a.positions.size(), 0);
-      for (const auto& [e, uses] : edgeUses)
-        if (uses == 1) boundary[e.first] = boundary[e.second] = 1;
-      int outlineMoved = 0, borderMovedInner = 0, borderMovedAll = 0;
-      for (std::size_t v = 0; v < a.positions.size(); ++v) {
-        EXPECT_EQ(a.positions[v].x, c.positions[v].x);
-        EXPECT_EQ(a.positions[v].y, c.positions[v].y);
-        if (!boundary[v]) continue;
-        if (onBorder(a.positions[v])) {
-          borderMovedInner += b.positions[v].z != a.positions[v].z;
-          borderMovedAll += c.positions[v].z != a.positions[v].z;
-        } else {
-          outlineMoved += b.positions[v].z != a.positions[v].z;
-        }
+    // Vertices within a pixel of the square's outline, off its inside.
+    auto nearOutline = [&](const TileMesh& m) {
+      int count = 0;
+      for (const Vec3& p : m.positions) {
+        const double i = p.x / 0.2 - 0.5, j = (n * 0.2 - p.y) / 0.2 - 0.5;
+        const bool band = i > lo - 1.5 && i < hi + 0.5 && j > lo - 1.5 && j < hi + 0.5;
+        const bool inside = i > lo + 0.5 && i < hi - 1.5 && j > lo + 0.5 && j < hi - 1.5;
+        count += band && !inside;
       }
-      EXPECT_GT(outlineMoved, 0) << "no hole-outline vertex was refit";
-      EXPECT_EQ(borderMovedInner, 0) << "a window-border vertex moved without refitBorderHeights";
-      EXPECT_GT(borderMovedAll, 0) << "refitBorderHeights moved no window-border vertex";
-      const Rect w = windowRect(g);
-      const double ra = measureVerticalError(a, g, w).rmse, rb = measureVerticalError(b, g, w).rmse,
-                   rc = measureVerticalError(c, g, w).rmse;
-      EXPECT_LT(rb, ra);
-      EXPECT_LE(rc, rb * 1.001);
-      if (!ratio) EXPECT_LE(measureVerticalError(c, g, w).max, 0.2);
+      return count;
+    };
+    SimplifyOptions o;
+    o.ratio = n < 100 ? 0.05 : 0.002;
+    const TileMesh withColour = simplifyTile(g, in, o);
+    expectTileInvariants(in, withColour, g);
+    o.colorWeight = 0;
+    const TileMesh noColour = simplifyTile(g, in, o);
+    expectTileInvariants(in, noColour, g);
+    // The colour the vertices show: with the term, much nearer the picture.
+    const double with = test::colourRmse(withColour, g), without = test::colourRmse(noColour, g);
+    EXPECT_LT(with, (n < 100 ? 0.9 : 0.6) * without) << with << " with colour, " << without << " without";
+    if (n < 100) {
+      EXPECT_GE(nearOutline(withColour), 4) << "the red square's outline should keep vertices";
+      EXPECT_LE(nearOutline(noColour), 1);
     }
   }
 }

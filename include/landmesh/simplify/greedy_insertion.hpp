@@ -11,8 +11,8 @@
 // stepTolerance), where the diagonal that runs along the step is kept
 // instead of the Delaunay one that crosses it. Flat ground and flat roofs
 // never get a vertex they do not need, so the cost is a few scans of each
-// pixel instead of a collapse per grid vertex. The exact QEM heap of
-// simplify_tile.cpp then continues from this mesh.
+// pixel instead of a collapse per grid vertex. The exact collapse heap
+// (collapse_heap.hpp) then continues from this mesh.
 //
 // Frame and units: the raster frame of core/mesh.hpp (metres); topology is
 // decided exactly on the integer pixel lattice (column, row).
@@ -50,8 +50,8 @@ struct GreedyInsertionOptions {
   // sequence). Along a wall the Delaunay triangles cross it and take a
   // vertex every few pixels of it; the long thin triangles on either side
   // of it need none. Any choice keeps the bound (every triangle that
-  // changes is rescanned). The simplifier passes 4 x bound, see
-  // SimplifyOptions::greedyStepFactor.
+  // changes is rescanned). The simplifier passes greedyStepTolerance(bound)
+  // (stage_schedule.hpp).
   double stepTolerance = std::numeric_limits<double>::infinity();
   static constexpr int kMaxStepFlipDepth = 8;
 };

@@ -1,6 +1,14 @@
-// The height refit's row kernels (height_refit.cpp), two pixels at a time
-// where SSE2 is there, bit for bit their scalar definitions (see the row
-// kernels of core/triangle_raster.hpp for why that matters).
+// Height refit, the last stage of step 3: Gauss-Seidel passes over the
+// vertices move each one vertically towards the height that minimises the
+// squared vertical error of the pixels under its fan (the least-squares
+// heights for the kept triangulation; x, y and the triangles stay, so
+// nothing flips seen from above). Each step is clamped so that no pixel of
+// the fan ends further from the surface than `growth` times the fan's worst
+// error before the step, and never beyond `limit`: with growth 1 and the
+// bound's margin as limit (error mode) every bound the mesh met still
+// holds.
+//
+// Frame and units: the raster frame of core/mesh.hpp (metres).
 #pragma once
 
 #include <algorithm>
@@ -12,8 +20,28 @@
 #endif
 
 #include "landmesh/core/triangle_raster.hpp"
+#include "landmesh/simplify/tile_topology.hpp"
 
 namespace landmesh {
+
+struct RefitRules {
+  // Which vertices move: interior and hole-outline vertices always; the
+  // others (window border, hole corners, non-manifold points) when
+  // borderHeights, or, with bordersSlide, when off the window border
+  // (SimplifyOptions::refitBorderHeights, bordersSlide).
+  bool borderHeights = false;
+  bool bordersSlide = true;
+};
+
+// `passes` passes over the live vertices in index order (deterministic).
+// growth >= 1; limit in metres (infinity: none). A fan already beyond
+// `limit` is left as it is.
+void refitHeights(TileTopology& topology, const RefitRules& rules, int passes, double growth, double limit);
+
+// The refit's row kernels, two pixels at a time where SSE2 is there, bit
+// for bit their scalar definitions (see the row kernels of
+// core/triangle_raster.hpp for why that matters).
+//
 
 // One row of a fan triangle: for each valid column c of c0..c1, in order,
 // l = hat.at(x, y) and r = z[c] - plane.at(x, y) (x = xs[c]) are appended

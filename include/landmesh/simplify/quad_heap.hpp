@@ -1,10 +1,11 @@
-// A 4-ary min-heap, the exact heap's edge queue (simplify_tile.cpp): half
-// the depth of a binary heap, and stored three places on in a 64-byte
+// A 4-ary min-heap, the collapse heap's edge queue (collapse_heap.cpp):
+// half the depth of a binary heap, and stored three places on in a 64-byte
 // aligned buffer, so that the four children of a node (4i + 1 .. 4i + 4)
 // fill one cache line exactly; the smallest child is found without branches
 // and the grandchildren's lines are prefetched while it is. The sift-down is
 // what the heap stage waits on. (Greedy insertion keeps std's binary heap:
-// its pushes mostly stay at the bottom, and this one was 20 % slower there.)
+// its pushes mostly stay at the bottom, where a 4-ary heap's wider sift-up
+// does not pay.)
 //
 // Entry: 16 bytes, with `unsigned __int128 key() const`, a total order
 // (smallest pops first). Equal keys pop in an unspecified order, so the

@@ -5,8 +5,8 @@
 // as in mapbox/martini) built bottom-up over power-of-two blocks of the
 // window, with an exact error per bintree triangle instead of martini's
 // midpoint estimate, so the result is a valid, conforming triangulation
-// whose vertical error is bounded by construction. The exact QEM heap of
-// simplify_tile.cpp then continues from this coarse mesh.
+// whose vertical error is bounded by construction. The exact collapse heap
+// (collapse_heap.hpp) then continues from this coarse mesh.
 //
 // Frame and units: the raster frame of core/mesh.hpp (metres).
 #pragma once

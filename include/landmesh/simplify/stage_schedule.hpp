@@ -1,0 +1,78 @@
+// The order of step 3's stages, as pure functions of the options and the
+// window: which bulk stage runs, at which bounds the collapse heap runs
+// after it, where the edge flips and the height refit come in. The driver
+// (simplify_tile.cpp) runs what these return.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "landmesh/simplify/simplify_tile.hpp"
+
+namespace landmesh {
+
+// Windows of fewer pixels skip the bulk stage: the heap (and the bucket
+// queue, planar_buckets.hpp) works on their grid mesh directly.
+inline constexpr int64_t kBulkMinPixels = 128 * 128;
+// Ratio mode's bulk stage stops at this vertical error (metres) once it has
+// the target's triangles: the first heap stage runs at this bound, the next
+// ones at its doublings.
+inline constexpr double kRatioBulkBound = 0.8;
+// Ratio mode without a bulk mesh: the heap's first bound (metres), doubled.
+inline constexpr double kRatioFirstBound = 0.05;
+// Ratio mode's bounds double up to this (metres); the last stage has none.
+inline constexpr double kRatioLastBound = 200;
+// Ratio mode where the pixel centres are unevenly spaced (the RTIN bulk
+// stage, which takes colour): the largest colour deviation from linear
+// interpolation, per RGB channel in [0, 1].
+inline constexpr double kRatioBulkColorTolerance = 0.15;
+// Greedy insertion's height steps (GreedyInsertionOptions::stepTolerance):
+// this many times the bulk stage's bound, and at least kGreedyStepMinimum
+// metres: a wall, not a few centimetres of noise.
+inline constexpr double kGreedyStepFactor = 4.0;
+inline constexpr double kGreedyStepMinimum = 1.0;
+// Greedy insertion in ratio mode (kGreedy) goes on until the triangle
+// target or this error (metres: rounding; greedy insertion refuses bounds
+// under 1e-7).
+inline constexpr double kGreedyRatioFloor = 1e-6;
+
+// GreedyInsertionOptions::stepTolerance for a bulk stage to `bound` metres.
+double greedyStepTolerance(double bound);
+
+struct BulkStagePlan {
+  bool run = false;
+  double bound = 0;           // metres: greedy insertion's (or the RTIN's) vertical bound
+  double stepTolerance = 0;   // greedyStepTolerance(bound)
+  double colorTolerance = 0;  // the RTIN's, per channel (0: none)
+};
+// The bulk stage of kImproved (and of kGreedy's fallback): in error mode to
+// maxError, in ratio mode to kRatioBulkBound and on until the target.
+BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int height, bool useColor);
+
+struct HeapStage {
+  double bound;       // metres (infinity: none, the target alone stops it)
+  bool bucketQueue;   // the bucket queue runs first (where segmentation found planar vertices)
+  int flipRounds;     // rounds of flips + heap from the flipped vertices after it
+};
+struct StageSchedule {
+  std::vector<HeapStage> stages;
+  int flipPassesPerRound = 0;
+  // Another flip round only while the last one removed at least this share
+  // of the triangles.
+  double flipMinGain = 0;
+  int refitPasses = 0;
+  double refitGrowth = 1;  // see refitHeights
+  double refitLimit = 0;   // metres
+};
+// The heap stages after the bulk stage; bulkBound is the bound of the bulk
+// mesh the heap starts from (0: it starts from the grid mesh, or from a
+// mesh handed in). Error mode: one stage at maxError over a bulk mesh (its
+// triangles already use up to maxError); maxError / 4, / 2 and maxError
+// over the grid mesh, so that small errors go first. One flip round at the
+// last stage. Ratio mode: from the bulk bound (or kRatioFirstBound) doubling
+// to kRatioLastBound, then unbounded, without flips: the stage that reaches
+// the target is not known in advance. The plain heap: one stage, no flips,
+// no refit.
+StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound);
+
+}  // namespace landmesh

@@ -1,0 +1,184 @@
+#include "landmesh/simplify/collapse_heap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "landmesh/simplify/quad_heap.hpp"
+
+namespace landmesh {
+
+using enum VertexKind;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// 16 bytes, so that a node's four children span one cache line. The cost is
+// rounded to float (ties then go by edge); `stamp` is version(a) +
+// version(b) when evaluated: versions only grow, so an equal sum means both
+// are unchanged.
+struct HeapEntry {
+  float cost;
+  uint32_t a, b;  // the edge, a < b
+  uint32_t stamp;
+  // Pop order: cheapest first, ties by edge (deterministic), as one
+  // 128-bit integer (compared without branches): the cost's bits mapped so
+  // that integer order is float order (negative floats reversed; -0 taken as
+  // +0, which float comparison holds equal), then a, then b. (Costs are
+  // never NaN: only finite ones are pushed.)
+  unsigned __int128 key() const {
+    uint32_t u;
+    const float c = cost + 0.0f;  // -0 -> +0
+    std::memcpy(&u, &c, sizeof u);
+    u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+    return (unsigned __int128)((uint64_t(u) << 32) | a) << 32 | b;
+  }
+};
+
+}  // namespace
+
+void applyCollapse(TileTopology& topology, CollapseCost& cost, const CollapsePlan& p) {
+  topology.collapse(p);
+  cost.merge(p.kept, p.removed);
+}
+
+CollapseHeap::CollapseHeap(TileTopology& topology, CollapseCost& cost, CollapseCheck& check, const Rect& cutLines,
+                           const GridFrame& frame, SimplifyStats* stats)
+    : topology_(topology),
+      cost_(cost),
+      check_(check),
+      cutLines_(cutLines),
+      snapX_(kCutLineSnapPixels * frame.dx),
+      snapY_(kCutLineSnapPixels * frame.dy),
+      stats_(stats) {}
+
+Vec3 CollapseHeap::ontoCutLines(Vec3 p) const {
+  for (double line : {cutLines_.xmin, cutLines_.xmax})
+    if (std::fabs(p.x - line) < snapX_) p.x = line;
+  for (double line : {cutLines_.ymin, cutLines_.ymax})
+    if (std::fabs(p.y - line) < snapY_) p.y = line;
+  return p;
+}
+
+int CollapseHeap::candidates(uint32_t a, uint32_t b, const CollapseCost::Edge& ec, int shared, Candidate* out) const {
+  int n = 0;
+  const Vec3& pa = topology_.position(a);
+  const Vec3& pb = topology_.position(b);
+  if (topology_.kind(a) == kFree && topology_.kind(b) == kFree) {
+    const uint32_t k = std::min(a, b), r = std::max(a, b);
+    Vec3 optimum;
+    if (cost_.optimum(ec, &optimum)) out[n++] = {r, k, optimum, true};
+    out[n++] = {r, k, pa, false};
+    out[n++] = {r, k, pb, false};
+    out[n++] = {r, k, {(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2}, true};
+  } else {
+    if (topology_.mayRemoveOnto(a, b, shared)) out[n++] = {a, b, pb, false};
+    if (topology_.mayRemoveOnto(b, a, shared)) out[n++] = {b, a, pa, false};
+  }
+  return n;
+}
+
+double CollapseHeap::estimate(uint32_t a, uint32_t b) {
+  const bool bothFree = topology_.kind(a) == kFree && topology_.kind(b) == kFree;
+  const int shared = bothFree ? 0 : topology_.sharedTriangles(a, b);
+  const CollapseCost::Edge ec = cost_.edge(a, b);
+  Candidate c[4];
+  const int n = candidates(a, b, ec, shared, c);
+  double best = kInf;
+  for (int i = 0; i < n; ++i) best = std::min(best, cost_.at(ec, c[i].pos));
+  return best;
+}
+
+CollapsePlan CollapseHeap::evaluate(uint32_t a, uint32_t b) {
+  placementCount_ = 0;
+  ++stats_->edgeEvaluations;
+  const int shared = topology_.sharedTriangles(a, b);
+  if (shared < 1) return CollapsePlan{};
+  const CollapseCost::Edge ec = cost_.edge(a, b);
+  Candidate c[4];
+  const int n = candidates(a, b, ec, shared, c);
+  for (int j = 0; j < n; ++j) {
+    const Vec3 pos = c[j].offLattice ? ontoCutLines(c[j].pos) : c[j].pos;
+    const CollapsePlan p{c[j].removed, c[j].kept, pos, cost_.at(ec, pos)};
+    if (!check_.staysValid(p)) continue;
+    int i = placementCount_++;  // insertion: stable, cheapest first
+    for (; i > 0 && p.cost < placements_[i - 1].cost; --i) placements_[i] = placements_[i - 1];
+    placements_[i] = p;
+  }
+  return placementCount_ > 0 ? placements_[0] : CollapsePlan{};
+}
+
+void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround) {
+  std::vector<HeapEntry> entries;
+  const uint32_t n = static_cast<uint32_t>(topology_.vertexCount());
+  for (uint32_t a = 0; a < n; ++a) {
+    if (topology_.kind(a) == kDead || topology_.trianglesOf(a).empty()) continue;
+    topology_.ringOf(a, ring_);
+    for (uint32_t b : ring_) {
+      if (b < a || (topology_.kind(a) == kLocked && topology_.kind(b) == kLocked)) continue;
+      if (onlyAround && !(*onlyAround)[a] && !(*onlyAround)[b]) continue;
+      const double c = estimate(a, b);
+      if (c < kInf) entries.push_back({float(c), a, b, topology_.version(a) + topology_.version(b)});
+    }
+  }
+  auto stale = [&](const HeapEntry& e) {  // (one branch on the answer, not one per test)
+    return (topology_.kind(e.a) == kDead) | (topology_.kind(e.b) == kDead) |
+           (topology_.version(e.a) + topology_.version(e.b) != e.stamp);
+  };
+  auto targetReached = [&] { return topology_.countedTriangles() <= target; };
+  QuadHeap<HeapEntry> heap;
+  heap.assign(std::move(entries));
+  check_.setUnchangedWithinBound(liveWithinBound);
+  std::size_t purgeAt = 2 * heap.size() + 4096;
+  while (!heap.empty() && !targetReached()) {
+    if (heap.size() > purgeAt) {  // mostly stale entries: drop them
+      heap.purge(stale);
+      purgeAt = 2 * heap.size() + 4096;
+    }
+    const HeapEntry e = heap.top();
+    heap.pop();
+    if (stale(e)) continue;
+    const CollapsePlan p = evaluate(e.a, e.b);
+    if (!p.valid()) continue;
+    if (float(p.cost) != e.cost) {  // an estimate, or the neighbourhood changed since the evaluation
+      if (topology_.linkConditionHolds(e.a, e.b)) heap.push({float(p.cost), e.a, e.b, e.stamp});
+      continue;
+    }
+    // The placements in cost order, the first within the bound collapses.
+    // The link condition (which no placement changes) once, after the cheap
+    // witness rejects and before the first full scan: the same decisions as
+    // testing it first.
+    const CollapsePlan* chosen = nullptr;
+    bool linkTested = false, unlinked = false;
+    for (int i = 0; i < placementCount_ && !chosen && !unlinked; ++i) {
+      const CollapsePlan& q = placements_[i];
+      if (check_.refusedByWitness(q, bound)) continue;
+      if (!linkTested) {
+        linkTested = true;
+        unlinked = !topology_.linkConditionHolds(e.a, e.b);
+        if (unlinked) break;
+      }
+      if (check_.pixelsWithin(q, bound)) chosen = &q;
+    }
+    if (!chosen) {
+      if (!unlinked) ++stats_->rejectedByError;
+      continue;
+    }
+    const CollapsePlan q = *chosen;
+    applyCollapse(topology_, cost_, q);
+    ++stats_->heapCollapses;
+    stats_->placementFallbacks += chosen != &placements_[0];
+    topology_.ringOf(q.kept, ring_);
+    for (uint32_t w : ring_) {
+      if (topology_.kind(w) == kLocked && topology_.kind(q.kept) == kLocked) continue;
+      const uint32_t a = std::min(w, q.kept), b = std::max(w, q.kept);
+      const double c = estimate(a, b);
+      if (c < kInf) heap.push({float(c), a, b, topology_.version(a) + topology_.version(b)});
+    }
+  }
+  check_.setUnchangedWithinBound(false);
+}
+
+}  // namespace landmesh
