@@ -114,10 +114,10 @@ TEST(RunEndToEnd, BresseSimplifiedIsWatertightAndWithinError) {
   expectPreviewShowsBresseOrtho(out, ortho);
 }
 
-// Tiny tiles on the synthetic town: at 32-pixel tiles the cut once left
+// Tiny tiles on the synthetic town: at 32-pixel tiles the cut can meet
 // seam points nanometres apart near a core corner (here the corner of tiles
-// 32_11 .. 33_12, whose neighbour then got a zero-area triangle: one per
-// 100 000 triangles). The whole run stays a watertight height field.
+// 32_11 .. 33_12), which must be one point, or the neighbour gets a
+// zero-area triangle. The whole run stays a watertight height field.
 TEST(RunEndToEnd, SyntheticTownAtTinyTilesIsWatertightWithoutSlivers) {
   auto scene = test::tempDir("town_tiny_tiles");
   TownOptions o;
@@ -135,8 +135,8 @@ TEST(RunEndToEnd, SyntheticTownAtTinyTilesIsWatertightWithoutSlivers) {
 
 // --ratio F keeps F of the grid's triangles, counted as the report counts
 // them (the tiles' cores, after cut and stitching): at most F, and close to
-// it where nothing (nodata outlines) holds the simplifier back. The
-// simplifier once budgeted the whole window and the run ended 12-18 % over.
+// it where nothing (nodata outlines) holds the simplifier back: a budget of
+// the whole window, overlap included, would end well over F.
 TEST(RunEndToEnd, RatioKeepsThatShareOfTheGridsTriangles) {
   auto scene = test::tempDir("town_ratio");
   TownOptions o;
