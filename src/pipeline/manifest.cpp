@@ -49,32 +49,62 @@ bool parseTileRecord(const nlohmann::json& j, TileResult* r) {
   }
 }
 
+ManifestLocation ManifestLocation::ofRun(const fs::path& outDir) {
+  return {outDir / ".landmesh", outDir / "tiles", outDir / ".landmesh" / "tmp", outDir.string()};
+}
+
+namespace {
+
+// The records of a manifest file whose keys lie in `plan` (lines cut short skipped).
+std::vector<TileResult> parseManifestLines(std::istream& in, const TilePlan& plan) {
+  std::vector<TileResult> records;
+  std::string line;
+  while (std::getline(in, line)) {
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    TileResult r;
+    if (j.is_discarded() || !parseTileRecord(j, &r)) continue;  // a line cut short by a crash
+    if (r.key.row < 0 || r.key.col < 0 || r.key.row >= plan.Nh || r.key.col >= plan.Nw) continue;
+    records.push_back(std::move(r));
+  }
+  return records;
+}
+
+}  // namespace
+
 Manifest::~Manifest() {
   if (file_) std::fclose(file_);
 }
 
 Status Manifest::openForAppend() {
-  const fs::path path = dir_ / ".landmesh" / "manifest.jsonl";
+  const fs::path path = manifestPath();
   file_ = std::fopen(path.c_str(), "ab");
   if (!file_) return Status::runtime("cannot write " + path.string() + ": " + std::strerror(errno));
   return Status::ok();
 }
 
 Status Manifest::create(const fs::path& dir, const nlohmann::json& fingerprint) {
-  dir_ = dir;
+  return create(ManifestLocation::ofRun(dir), fingerprint);
+}
+
+Status Manifest::create(const ManifestLocation& where, const nlohmann::json& fingerprint) {
+  where_ = where;
   std::error_code ec;
-  fs::remove(dir / ".landmesh" / "manifest.jsonl", ec);
-  LANDMESH_RETURN_IF_ERROR(
-      writeFileAtomic(dir / ".landmesh" / "run.json", dir / ".landmesh" / "tmp", fingerprint.dump(2) + "\n"));
+  fs::remove(manifestPath(), ec);
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(where.folder / "run.json", where.tmpDir, fingerprint.dump(2) + "\n"));
   return openForAppend();
 }
 
 Status Manifest::resume(const fs::path& dir, const nlohmann::json& fingerprint, const TilePlan& plan,
                         std::map<int64_t, TileResult>* finished) {
-  dir_ = dir;
+  return resume(ManifestLocation::ofRun(dir), fingerprint, plan, finished);
+}
+
+Status Manifest::resume(const ManifestLocation& where, const nlohmann::json& fingerprint, const TilePlan& plan,
+                        std::map<int64_t, TileResult>* finished) {
+  where_ = where;
   finished->clear();
   std::string text;
-  if (!readFile(dir / ".landmesh" / "run.json", &text).isOk()) return create(dir, fingerprint);
+  if (!readFile(where.folder / "run.json", &text).isOk()) return create(where, fingerprint);
   nlohmann::json previous = nlohmann::json::parse(text, nullptr, false);
   if (previous.is_discarded() || previous != fingerprint) {
     std::string what = "inputs or options";
@@ -88,24 +118,19 @@ Status Manifest::resume(const fs::path& dir, const nlohmann::json& fingerprint, 
     }
     if (what == "version" && previous.contains("version") && previous["version"].is_string() &&
         fingerprint.contains("version") && fingerprint["version"].is_string())
-      return Status::badInput("--resume: " + dir.string() + " was made by landmesh " +
+      return Status::badInput("--resume: " + where.label + " was made by landmesh " +
                               previous["version"].get<std::string>() + ", this is landmesh " +
                               fingerprint["version"].get<std::string>() +
                               ", whose tiles and seams differ (run without --resume to start again)");
-    return Status::badInput("--resume: " + dir.string() + " was made with other " + what +
+    return Status::badInput("--resume: " + where.label + " was made with other " + what +
                             " (run without --resume to start again)");
   }
-  std::ifstream in(dir / ".landmesh" / "manifest.jsonl");
-  std::string line;
+  std::ifstream in(manifestPath());
   std::string data;
-  while (std::getline(in, line)) {
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    TileResult r;
-    if (j.is_discarded() || !parseTileRecord(j, &r)) continue;  // a line cut short by a crash
-    if (r.key.row < 0 || r.key.col < 0 || r.key.row >= plan.Nh || r.key.col >= plan.Nw) continue;
+  for (TileResult& r : parseManifestLines(in, plan)) {
     bool intact = !r.files.empty();
     for (const auto& [name, sum] : r.files) {
-      intact = intact && readFile(dir / "tiles" / name, &data).isOk() && checksum64(data) == sum;
+      intact = intact && readFile(where.tilesDir / name, &data).isOk() && checksum64(data) == sum;
     }
     if (intact) {
       r.resumed = true;
@@ -115,8 +140,18 @@ Status Manifest::resume(const fs::path& dir, const nlohmann::json& fingerprint, 
   // Rewrite the manifest with the verified tiles only.
   std::string rewritten;
   for (const auto& [index, r] : *finished) rewritten += tileRecord(r).dump() + "\n";
-  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(dir / ".landmesh" / "manifest.jsonl", dir / ".landmesh" / "tmp", rewritten));
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(manifestPath(), where.tmpDir, rewritten));
   return openForAppend();
+}
+
+Status Manifest::readRecords(const ManifestLocation& where, const TilePlan& plan,
+                             std::map<int64_t, TileResult>* records) {
+  const fs::path path = where.folder / "manifest.jsonl";
+  std::ifstream in(path);
+  if (!in) return Status::runtime("cannot read " + path.string());
+  records->clear();
+  for (TileResult& r : parseManifestLines(in, plan)) (*records)[plan.indexOf(r.key)] = std::move(r);
+  return Status::ok();
 }
 
 Status Manifest::append(const TileResult& r) {
@@ -124,7 +159,7 @@ Status Manifest::append(const TileResult& r) {
   if (!file_) return Status::runtime("manifest is not open");
   const std::string line = tileRecord(r).dump() + "\n";
   if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-    return Status::runtime("cannot write " + (dir_ / ".landmesh" / "manifest.jsonl").string() + ": " +
+    return Status::runtime("cannot write " + manifestPath().string() + ": " +
                            std::strerror(errno));
   return Status::ok();
 }

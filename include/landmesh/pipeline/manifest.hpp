@@ -25,6 +25,15 @@ nlohmann::json tileRecord(const TileResult& r);
 // Inverse of tileRecord; false when the record is malformed.
 bool parseTileRecord(const nlohmann::json& j, TileResult* r);
 
+// Where a manifest lives: its folder (run.json, manifest.jsonl), the folder
+// its tiles' file names are relative to, and the temporary files' folder.
+struct ManifestLocation {
+  std::filesystem::path folder, tilesDir, tmpDir;
+  std::string label;  // what messages call it (the output folder, or a shard of it)
+  // A one-machine run's: DIR/.landmesh, DIR/tiles, DIR/.landmesh/tmp.
+  static ManifestLocation ofRun(const std::filesystem::path& outDir);
+};
+
 class Manifest {
  public:
   Manifest() = default;
@@ -34,17 +43,28 @@ class Manifest {
 
   // Starts a fresh manifest for `fingerprint` in dir/.landmesh.
   Status create(const std::filesystem::path& dir, const nlohmann::json& fingerprint);
+  Status create(const ManifestLocation& where, const nlohmann::json& fingerprint);
   // Opens an existing one for --resume: kBadInput naming --resume when it was
   // made with other inputs or options; fills `finished` (tile index -> record)
   // with the tiles whose every file exists with its recorded checksum.
   Status resume(const std::filesystem::path& dir, const nlohmann::json& fingerprint, const TilePlan& plan,
                 std::map<int64_t, TileResult>* finished);
+  Status resume(const ManifestLocation& where, const nlohmann::json& fingerprint, const TilePlan& plan,
+                std::map<int64_t, TileResult>* finished);
   // Appends a finished tile (thread safe; flushed before returning).
   Status append(const TileResult& r);
 
+  // The tiles the manifest at `where` lists (tile index -> record), without
+  // reading their files: for `landmesh finish`, which trusts the manifests
+  // of shards that completed. Lines cut short and keys outside `plan` are
+  // skipped. kRuntime naming the manifest when it cannot be read.
+  static Status readRecords(const ManifestLocation& where, const TilePlan& plan,
+                            std::map<int64_t, TileResult>* records);
+
  private:
   Status openForAppend();
-  std::filesystem::path dir_;
+  std::filesystem::path manifestPath() const { return where_.folder / "manifest.jsonl"; }
+  ManifestLocation where_;
   std::FILE* file_ = nullptr;
   std::mutex mutex_;
 };
