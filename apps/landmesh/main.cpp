@@ -18,6 +18,7 @@
 #include "keep_tile_buffers.hpp"
 #include "stop_on_signal.hpp"
 #include "landmesh/eval/run_evaluator.hpp"
+#include "landmesh/pipeline/finish_run.hpp"
 #include "landmesh/pipeline/progress.hpp"
 #include "landmesh/pipeline/run_landmesh.hpp"
 #include "landmesh/synth/town_generator.hpp"
@@ -90,6 +91,7 @@ struct RunArgs {
   double maxError = RunConfig{}.simplifyOptions.maxError;
   double ratio = 0;
   bool noSimplify = false;
+  std::string shard;  // --shard K/N or auto/N; empty: a one-machine run
   CLI::Option* ratioOption = nullptr;
 };
 
@@ -155,6 +157,9 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs* a) {
   cmd->add_flag("--resume", run.resume,
                 "Skip the tiles a previous run into --out finished (same inputs and options); same bytes as an "
                 "uninterrupted run");
+  cmd->add_option("--shard", a->shard,
+                  "K/N: compute only shard K of N (0 <= K < N) into the shared --out, then landmesh finish; "
+                  "auto/N takes K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX");
   cmd->add_flag("--force", run.force, "Write into a non-empty folder that is not a previous landmesh run");
   cmd->add_flag("--quiet", run.quiet, "No progress output (errors and the summary line only)");
   return cmd;
@@ -170,6 +175,11 @@ int runCommand(RunArgs& a, const std::string& commandLine) {
   if (*a.ratioOption) run.simplifyOptions.ratio = a.ratio;
   run.simplifyOptions.maxError = a.maxError;
   run.simplify = !a.noSimplify;
+  if (!a.shard.empty()) {
+    ShardSpec spec;
+    if (const Status s = parseShardSpec(a.shard, ShardEnvironment::fromProcess(), &spec); !s.isOk()) return report(s);
+    run.shard = spec;
+  }
   run.commandLine = commandLine;
   app::keepTileBuffersInProcess();
   run.afterTile = app::trimFreedMemoryEvery(app::kTrimEveryTiles);
@@ -190,23 +200,56 @@ int runCommand(RunArgs& a, const std::string& commandLine) {
   return report(s);
 }
 
+// --- landmesh finish
+
+CLI::App* addFinishCommand(CLI::App& app, FinishConfig* f) {
+  CLI::App* cmd = app.add_subcommand(
+      "finish", "After every shard of a sharded run (run --shard K/N): the levels above the shards, scene files, report");
+  cmd->add_option("--out", f->outDir, "The sharded run's output folder")->required();
+  cmd->add_option("--threads", f->threads, "Worker threads (0 = all cores); output is identical for any value")
+      ->capture_default_str()
+      ->check(atLeastZero());
+  cmd->add_flag("--quiet", f->quiet, "No progress output (errors and the summary line only)");
+  return cmd;
+}
+
+int finishCommand(FinishConfig& f, const std::string& commandLine) {
+  f.commandLine = commandLine;
+  RunOutcome outcome;
+  const Status s = finishShardedRun(f, &outcome);
+  if (!outcome.summary.empty()) {
+    char ts[32];
+    std::fprintf(stderr, "%s landmesh: %s -> %s\n", timestampNow(ts), outcome.summary.c_str(), f.outDir.c_str());
+  }
+  return report(s);
+}
+
 // --- landmesh plan
 
 struct PlanArgs {
   std::string dsm;
   TilingParams tiling;
+  int shards = 0;
+  std::string formats = "vrml,obj";
 };
 
 CLI::App* addPlanCommand(CLI::App& app, PlanArgs* a) {
   CLI::App* cmd = app.add_subcommand("plan", "Print the tiling plan (equation 1) as JSON");
   cmd->add_option("--dsm", a->dsm, "DSM raster")->required();
   addTilingOptions(cmd, &a->tiling);
+  cmd->add_option("--shards", a->shards, "Also print how a run of N shards (run --shard K/N) splits the tiles")
+      ->check(CLI::Range(1, kMaxShards));
+  cmd->add_option("--formats", a->formats, "The run's --formats (with 3dtiles the split weighs the levels of detail)")
+      ->capture_default_str()
+      ->check(parsedBy(parseFormats));
   return cmd;
 }
 
 int planCommand(const PlanArgs& a) {
   nlohmann::json plan;
-  if (const Status s = planJson(a.dsm, a.tiling, &plan); !s.isOk()) return report(s);
+  OutputFormats formats;
+  if (const Status s = parseFormats(a.formats, &formats); !s.isOk()) return report(s);
+  if (const Status s = planJson(a.dsm, a.tiling, a.shards, formats.tiles3d, &plan); !s.isOk()) return report(s);
   std::cout << plan.dump(2) << "\n";
   return 0;
 }
@@ -271,7 +314,9 @@ int main(int argc, char** argv) {
   PlanArgs planArgs;
   SynthArgs synthArgs;
   EvalOptions checkArgs;
+  FinishConfig finishArgs;
   CLI::App* run = addRunCommand(app, &runArgs);
+  CLI::App* finish = addFinishCommand(app, &finishArgs);
   CLI::App* plan = addPlanCommand(app, &planArgs);
   CLI::App* synth = addSynthCommand(app, &synthArgs);
   CLI::App* check = addCheckCommand(app, &checkArgs);
@@ -288,9 +333,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (run->parsed()) return runCommand(runArgs, joinArgs(argc, argv));
+  if (finish->parsed()) return finishCommand(finishArgs, joinArgs(argc, argv));
   if (plan->parsed()) return planCommand(planArgs);
   if (synth->parsed()) return synthCommand(synthArgs);
   if (check->parsed()) return checkCommand(checkArgs);
-  std::fprintf(stderr, "landmesh: a command is required: run, plan, synth or check (see landmesh --help)\n");
+  std::fprintf(stderr, "landmesh: a command is required: run, finish, plan, synth or check (see landmesh --help)\n");
   return 2;
 }

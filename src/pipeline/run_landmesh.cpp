@@ -30,8 +30,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <map>
 #include <optional>
+#include <unordered_map>
 
 #include "guarded_stage.hpp"
 #include "landmesh/io/atomic_file.hpp"
@@ -47,6 +49,7 @@
 #include "run_report.hpp"
 #include "scene_files.hpp"
 #include "seam_stage.hpp"
+#include "shard_run.hpp"
 #include "write_tile_job.hpp"
 
 namespace landmesh {
@@ -54,40 +57,12 @@ namespace flow = oneapi::tbb::flow;
 
 namespace {
 
-Status prepareContext(const RunConfig& config, RunContext* ctx) {
-  ctx->config = config;
-  LANDMESH_RETURN_IF_ERROR(inspectRaster(config.dsmPath, "--dsm", &ctx->dsm));
-  if (!config.orthoPath.empty()) {
-    RasterInfo ortho;
-    LANDMESH_RETURN_IF_ERROR(inspectRaster(config.orthoPath, "--ortho", &ortho));
-    ctx->ortho = ortho;
-  }
-  LANDMESH_RETURN_IF_ERROR(validateInputs(ctx->dsm, ctx->ortho ? &*ctx->ortho : nullptr));
-  LANDMESH_RETURN_IF_ERROR(makeTilePlan(ctx->dsm.width, ctx->dsm.height, config.tiling, &ctx->plan));
-  if (config.fillHoles < 0)
-    return Status::badInput("--fill-holes: must be >= 0 sampled pixels, got " + std::to_string(config.fillHoles));
-  // The fill reads a margin of PX around each window: up to a tile's width
-  // it costs a few rows of pixels; a hole wider than a tile is no small hole.
-  if (config.fillHoles > ctx->plan.Cs)
-    return Status::badInput("--fill-holes " + std::to_string(config.fillHoles) + " is larger than a tile (Cs = " +
-                            std::to_string(ctx->plan.Cs) + " sampled pixels); holes that wide are not small");
-  ctx->frame = makeRasterFrame(ctx->dsm, config.tiling.sampling);
-  ctx->origin[0] = ctx->dsm.west();
-  ctx->origin[1] = ctx->dsm.south();
-  ctx->origin[2] = 0.0;
-  ctx->outDir = config.outDir;
-  ctx->tilesDir = ctx->outDir / "tiles";
-  ctx->tmpDir = ctx->outDir / ".landmesh" / "tmp";
-  ctx->preview = PreviewGrid::fit(ctx->frame.widthMetres(), ctx->frame.heightMetres(),
-                                  ctx->frame.pixelW * static_cast<double>(config.tiling.sampling));
-  return Status::ok();
-}
-
 // What the leaf nodes' bodies share during one run.
 struct LeafState {
   LeafState(const RunContext& c, const std::vector<int64_t>& compute, const std::map<int64_t, TileResult>& done,
-            Manifest* m, RunTotals& t, Progress& p, PreviewStream* pv, bool lod)
-      : ctx(c), toCompute(compute), finished(done), manifest(m), totals(t), progress(p), preview(pv), withLod(lod) {}
+            Manifest* m, RunTotals& t, Progress& p, PreviewStream* pv, bool lod, ShardRun* sh)
+      : ctx(c), toCompute(compute), finished(done), manifest(m), totals(t), progress(p), preview(pv), withLod(lod),
+        shard(sh) {}
 
   const RunContext& ctx;
   const std::vector<int64_t>& toCompute;                // in the order they are read
@@ -97,7 +72,9 @@ struct LeafState {
   Progress& progress;
   PreviewStream* preview;
   bool withLod;
+  ShardRun* shard;  // null for a one-machine run
   SeamBoard board{ctx.plan, ctx.config.stitchOptions};  // used by the serial seam node only
+  std::unordered_map<int64_t, std::string> failedHalo;  // halo tiles that failed, why (serial seam node only)
   std::atomic<int64_t> nextTile{0};
   int64_t tilesOut = 0;  // tiles that left the graph (serial done node)
   oneapi::tbb::enumerable_thread_specific<std::unique_ptr<TileReader>> readers;
@@ -115,14 +92,19 @@ struct LeafState {
     return reader.get();
   }
 
+  // Whether tile `index` is written by this run (every tile of a one-machine
+  // run; a shard's own tiles).
+  bool owns(int64_t index) const { return !shard || shard->scope().owns(index); }
+
   // Finished tiles that no computed tile needs are counted as they are, and
-  // their seams settled without them.
+  // their seams settled without them (as are other shards' tiles).
   void countTilesNotComputed() {
     std::vector<char> computed(static_cast<std::size_t>(ctx.plan.tileCount()), 0);
     for (int64_t i : toCompute) computed[static_cast<std::size_t>(i)] = 1;
     for (int64_t i = 0; i < ctx.plan.tileCount(); ++i) {
       if (computed[static_cast<std::size_t>(i)]) continue;
       board.markAbsent(ctx.plan.keyOf(i));
+      if (!owns(i)) continue;
       totals.add(finished.at(i));
       if (preview) preview->tileDone(ctx.plan.keyOf(i));
       progress.tileDone(false);
@@ -146,15 +128,35 @@ struct LeafState {
   DensePtr read(int64_t index) {
     auto tile = std::make_shared<DenseTile>();
     tile->result.key = ctx.plan.keyOf(index);
+    // A halo tile's seams, when its own shard has parked them.
+    if (!owns(index) && shard->readParkedSeams(tile->result.key, &tile->seams)) {
+      tile->seamsRead = true;
+      return tile;
+    }
+    if (!owns(index)) shard->noteHaloComputed();
     guardedStage(tile->result, [&] {
       if (TileReader* reader = readerFor(tile->result)) readStage(ctx, *reader, *tile);
     });
     return tile;
   }
 
-  // Cut and pack (its dense data released); an exception fails the tile.
+  void mesh(DenseTile& tile) {
+    if (!tile.seamsRead) guardedStage(tile.result, [&] { meshStage(ctx, tile); });
+  }
+  void simplify(DenseTile& tile) {
+    if (!tile.seamsRead) guardedStage(tile.result, [&] { simplifyStage(ctx, tile); });
+  }
+
+  // Cut and pack (its dense data released); an exception fails the tile. A
+  // shard's own edge tile parks its seam sides for the neighbour shards.
   ParkedPtr cut(DensePtr tile) {
     ParkedPtr parked;
+    if (tile->seamsRead) {
+      parked = std::make_shared<ParkedTile>();
+      parked->result = tile->result;
+      parked->sides = std::move(tile->seams);
+      return parked;
+    }
     try {
       parked = cutStage(ctx, *tile);
     } catch (const std::exception& e) {
@@ -162,7 +164,38 @@ struct LeafState {
       parked->result = tile->result;
       parked->result.status = Status::runtime("tile " + tile->result.key.name() + ": " + e.what());
     }
+    const int64_t index = ctx.plan.indexOf(parked->result.key);
+    if (shard && owns(index) && shard->scope().isEdge(index) && parked->result.status.isOk()) {
+      const Status s = shard->parkSeams(parked->result.key, parked->sides);
+      if (!s.isOk()) parked->result.status = s.withContext("tile " + parked->result.key.name());
+    }
     return parked;
+  }
+
+  // The seam-merge stage. A shard writes its own tiles only: another
+  // shard's (halo) tile leaves here, and an own tile beside a halo tile that
+  // failed fails too, rather than be written with an unstitched seam.
+  std::vector<WritePtr> seam(ParkedPtr parked) {
+    const int64_t index = ctx.plan.indexOf(parked->result.key);
+    if (!owns(index) && !parked->result.status.isOk()) failedHalo[index] = parked->result.status.message();
+    std::vector<WritePtr> jobs = seamStage(ctx, board, std::move(parked), totals);
+    if (!shard) return jobs;
+    std::vector<WritePtr> own;
+    for (WritePtr& job : jobs) {
+      TileResult& r = job->tile->result;
+      if (!owns(ctx.plan.indexOf(r.key))) continue;
+      const TileKey k = r.key;
+      for (TileKey n : {TileKey{k.row, k.col - 1}, TileKey{k.row, k.col + 1}, TileKey{k.row - 1, k.col},
+                        TileKey{k.row + 1, k.col}}) {
+        if (n.row < 0 || n.col < 0 || n.row >= ctx.plan.Nh || n.col >= ctx.plan.Nw || !r.status.isOk()) continue;
+        auto failed = failedHalo.find(ctx.plan.indexOf(n));
+        if (failed != failedHalo.end())
+          r.status = Status::runtime("tile " + k.name() + ": its neighbour in shard " +
+                                     std::to_string(shard->shards().shardOf(n)) + " failed: " + failed->second);
+      }
+      own.push_back(std::move(job));
+    }
+    return own;
   }
 
   WrittenTile write(WriteJob& job) {
@@ -196,12 +229,12 @@ struct LeafNodes {
         read(g, flow::unlimited, [&s](int64_t index) { return s.read(index); }),
         mesh(g, flow::unlimited,
              [&s](DensePtr tile) {
-               guardedStage(tile->result, [&] { meshStage(s.ctx, *tile); });
+               s.mesh(*tile);
                return tile;
              }),
         simplify(g, flow::unlimited,
                  [&s](DensePtr tile) {
-                   guardedStage(tile->result, [&] { simplifyStage(s.ctx, *tile); });
+                   s.simplify(*tile);
                    return tile;
                  }),
         cut(g, flow::unlimited,
@@ -212,8 +245,7 @@ struct LeafNodes {
             }),
         seam(g, flow::serial,
              [&s](ParkedPtr parked, SeamNode::output_ports_type& ports) {
-               for (WritePtr& job : seamStage(s.ctx, s.board, std::move(parked), s.totals))
-                 std::get<0>(ports).try_put(std::move(job));
+               for (WritePtr& job : s.seam(std::move(parked))) std::get<0>(ports).try_put(std::move(job));
              }),
         write(g, flow::unlimited,
               [&s](WritePtr job, WriteNode::output_ports_type& ports) {
@@ -255,15 +287,20 @@ class LodNodes {
   using BuildNode = flow::multifunction_node<LodJobPtr, std::tuple<ResultPtr, LodChild>>;
   using DoneNode = flow::function_node<ResultPtr, flow::continue_msg>;
 
-  LodNodes(flow::graph& g, const RunContext& leaves, LodLevels& lod, flow::sender<LodChild>& leafPieces) {
+  // With `topPieces` (a shard whose blocks are the top level built here),
+  // the top level's pieces go there instead of stopping at the root.
+  LodNodes(flow::graph& g, const RunContext& leaves, LodLevels& lod, flow::sender<LodChild>& leafPieces,
+           flow::receiver<LodChild>* topPieces) {
     for (std::size_t l = 0; l < lod.contexts.size(); ++l) {
       const RunContext* parentCtx = lod.contexts[l].get();
       const TilePlan& childPlan = l == 0 ? leaves.plan : lod.contexts[l - 1]->plan;
       boardState_.push_back(std::make_unique<LodBoard>(childPlan, parentCtx->plan));
-      addLevel(g, parentCtx, boardState_.back().get(), &lod.results[l], l + 1 == lod.contexts.size());
+      addLevel(g, parentCtx, boardState_.back().get(), &lod.results[l], l + 1 == lod.contexts.size() && !topPieces);
       if (l == 0) flow::make_edge(leafPieces, *boards_[0]);
       else flow::make_edge(flow::output_port<1>(*builds_[l - 1]), *boards_[l]);
     }
+    if (topPieces && lod.contexts.empty()) flow::make_edge(leafPieces, *topPieces);
+    else if (topPieces) flow::make_edge(flow::output_port<1>(*builds_.back()), *topPieces);
   }
 
  private:
@@ -298,23 +335,33 @@ class LodNodes {
 
 // Streams the tiles `toCompute` through the flow graph (see LeafState for
 // what each argument is). With `lod` levels, the parents are built in the
-// same graph (every tile must then be in `toCompute`).
+// same graph (every tile must then be in `toCompute`). A shard whose
+// blocks' pieces go on to finish (`parkPieces`) parks its top level's.
 void runGraph(const RunContext& ctx, const std::vector<int64_t>& toCompute, const std::map<int64_t, TileResult>& finished,
               Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens, LodLevels* lod,
-              PreviewStream* preview) {
-  LeafState state(ctx, toCompute, finished, manifest, totals, progress, preview, lod && !lod->contexts.empty());
+              PreviewStream* preview, ShardRun* shard = nullptr, bool parkPieces = false) {
+  const bool withLod = (lod && !lod->contexts.empty()) || parkPieces;
+  LeafState state(ctx, toCompute, finished, manifest, totals, progress, preview, withLod, shard);
   state.countTilesNotComputed();
   flow::graph g;
   LeafNodes leaves(g, state, tokens);
+  flow::function_node<LodChild, flow::continue_msg> park(g, flow::unlimited, [&](LodChild piece) {
+    if (piece.status.isOk() && piece.piece) {
+      const Status s = shard->parkPiece(*piece.piece);
+      if (!s.isOk()) totals.fatal(s.withContext("3D Tiles piece " + piece.key.name()));
+    }
+    return flow::continue_msg();
+  });
   std::optional<LodNodes> parents;
-  if (state.withLod) parents.emplace(g, ctx, *lod, flow::output_port<1>(leaves.write));
+  if (withLod) parents.emplace(g, ctx, *lod, flow::output_port<1>(leaves.write), parkPieces ? &park : nullptr);
   leaves.source.activate();
   g.wait_for_all();
 }
 
 }  // namespace
 
-Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann::json* out) {
+Status planJson(const std::string& dsmPath, const TilingParams& tiling, int shards, bool levelsOfDetail,
+                nlohmann::json* out) {
   RasterInfo dsm;
   LANDMESH_RETURN_IF_ERROR(inspectRaster(dsmPath, "--dsm", &dsm));
   LANDMESH_RETURN_IF_ERROR(validateInputs(dsm, nullptr));
@@ -322,20 +369,129 @@ Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann
   LANDMESH_RETURN_IF_ERROR(makeTilePlan(dsm.width, dsm.height, tiling, &plan));
   *out = planToJson(plan);
   (*out)["dsm"] = inputToJson(dsm);
+  if (shards > 0) {
+    ShardPlan sp;
+    const Status s = makeShardPlan(plan, shards, levelsOfDetail, &sp);
+    if (!s.isOk()) return Status::badInput("--shards " + std::to_string(shards) + ": " + s.message().substr(s.message().find(": ") + 2));
+    nlohmann::json list = nlohmann::json::array();
+    for (int k = 0; k < shards; ++k)
+      list.push_back({{"tiles", sp.shardTiles[static_cast<std::size_t>(k)]}, {"halo", sp.shardHalo[static_cast<std::size_t>(k)]},
+                      {"blocks", sp.blocksOf(k).size()}});
+    (*out)["shards"] = {{"count", shards},
+                        {"block_level", sp.blockLevel},
+                        {"block_tiles", sp.blockSize},
+                        {"lod_top_level", sp.lodTopLevel},
+                        {"levels_of_detail", levelsOfDetail},
+                        {"per_shard", list}};
+  }
   return Status::ok();
 }
 
-Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
+namespace {
+
+// Shard config.shard of a sharded run: its own tiles, their seams with the
+// neighbour shards, its blocks' levels of detail (shard_run.hpp).
+Status runShard(const RunConfig& config, RunOutcome* outcome) {
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
-  LANDMESH_RETURN_IF_ERROR(prepareContext(config, &ctx));
+  LANDMESH_RETURN_IF_ERROR(makeRunContext(config, &ctx));
   auto stopped = [&] { return config.stop && config.stop->load() != 0; };
   if (stopped()) {  // before the folder is touched
     outcome->interrupted = true;
     outcome->tilesTotal = ctx.plan.tileCount();
     return Status::ok();
   }
-  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume));
+  ShardRun shard(*config.shard);
+  bool complete = false;
+  LANDMESH_RETURN_IF_ERROR(shard.open(&ctx, &complete));
+  if (complete) {
+    outcome->summary = "shard " + shard.spec().text() + " is already complete; nothing to do";
+    return Status::ok();
+  }
+  configureBlockCache();
+  Manifest manifest;
+  std::map<int64_t, TileResult> finished;
+  const nlohmann::json fingerprint = runFingerprint(ctx);
+  LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(shard.manifestLocation(), fingerprint, ctx.plan, &finished)
+                                         : manifest.create(shard.manifestLocation(), fingerprint));
+  LANDMESH_RETURN_IF_ERROR(shard.markRunning());
+  const std::vector<int64_t> toCompute =
+      shardTilesToCompute(ctx.plan, shard.scope(), finished, config.formats.tiles3d, ctx.streamsByColumns(),
+                          [&](int64_t i) { return shard.seamParked(i); });
+
+  const int threads = config.threads > 0 ? config.threads : oneapi::tbb::info::default_concurrency();
+  oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
+                                          static_cast<std::size_t>(threads));
+  const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
+  // The levels of detail inside the shard's blocks (1 .. m); finish builds
+  // the ones above from the pieces of the blocks' roots.
+  LodLevels lod;
+  const int blockLevel = shard.shards().blockLevel;
+  if (config.formats.tiles3d) {
+    LANDMESH_RETURN_IF_ERROR(makeLodLevels(ctx, &lod));
+    lod.contexts.resize(static_cast<std::size_t>(blockLevel));
+    lod.results.resize(static_cast<std::size_t>(blockLevel));
+  }
+  const bool parkPieces = config.formats.tiles3d && blockLevel < shard.shards().lodTopLevel;
+
+  RunTotals totals(ctx.plan);
+  Progress progress(shard.scope().ownTiles, config.quiet);
+  runGraph(ctx, toCompute, finished, &manifest, totals, progress, tokens, &lod, nullptr, &shard, parkPieces);
+  progress.finish();
+  if (stopped() && totals.done() != shard.scope().ownTiles) {
+    // Its finished tiles are in its manifest; state.json still says
+    // "running", which finish reports as stopped, and --resume completes it.
+    outcome->interrupted = true;
+    outcome->tilesDone = totals.done() - totals.failed();
+    outcome->tilesTotal = shard.scope().ownTiles;
+    return Status::ok();
+  }
+  if (totals.done() != shard.scope().ownTiles && totals.fatalStatus().isOk())
+    totals.fatal(Status::runtime("internal error: " + std::to_string(totals.done()) + " of " +
+                                 std::to_string(shard.scope().ownTiles) + " tiles of the shard left the graph"));
+  // Every parent of the shard's blocks must have been built.
+  for (std::size_t l = 0; l < lod.contexts.size() && totals.failureStatus().isOk(); ++l) {
+    const TilePlan& p = lod.contexts[l]->plan;
+    const int64_t f = int64_t{1} << (l + 1);
+    for (int64_t i = 0; i < p.tileCount(); ++i) {
+      const TileKey k = p.keyOf(i);
+      if (shard.shards().shardOf({k.row * f, k.col * f}) != shard.spec().index) continue;
+      const TileResult& r = lod.results[l][static_cast<std::size_t>(i)];
+      if (!r.status.isOk()) totals.fatal(r.status.withContext("3D Tiles level " + std::to_string(l + 1)));
+      else if (r.files.empty())
+        totals.fatal(Status::runtime("internal error: 3D Tiles parent lod" + std::to_string(l + 1) + "/" + k.name() +
+                                     " was not built"));
+    }
+  }
+  const Status result = !totals.fatalStatus().isOk() ? totals.fatalStatus() : totals.failureStatus();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Status closed = shard.close(totals, lod, seconds, result);
+  nlohmann::json figures;
+  totals.tilesJson(&figures);
+  char line[256];
+  std::snprintf(line, sizeof line, "%lld of %lld tiles (%zu failed), %lld triangles, max error %.3f m, %.2f s",
+                static_cast<long long>(shard.scope().ownTiles), static_cast<long long>(ctx.plan.tileCount()),
+                figures["tiles"]["failed"].size(), static_cast<long long>(figures["triangles_out"].get<int64_t>()),
+                figures["max_error"].get<double>(), seconds);
+  outcome->summary = "shard " + shard.spec().text() + ": " + line;
+  return !result.isOk() ? result : closed;
+}
+
+}  // namespace
+
+Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
+  if (config.shard) return runShard(config, outcome);
+  const auto start = std::chrono::steady_clock::now();
+  RunContext ctx;
+  LANDMESH_RETURN_IF_ERROR(makeRunContext(config, &ctx));
+  auto stopped = [&] { return config.stop && config.stop->load() != 0; };
+  if (stopped()) {  // before the folder is touched
+    outcome->interrupted = true;
+    outcome->tilesTotal = ctx.plan.tileCount();
+    return Status::ok();
+  }
+  RunLock folderLock;  // held until the run ends
+  LANDMESH_RETURN_IF_ERROR(prepareOutputFolder(ctx.outDir, config.force, config.resume, &folderLock));
   configureBlockCache();
 
   // Tiles an earlier run finished (--resume), and the tiles to compute.

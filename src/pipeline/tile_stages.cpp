@@ -33,6 +33,35 @@ void fail(TileResult& r, const Status& s) { r.status = s.withContext("tile " + r
 
 }  // namespace
 
+Status makeRunContext(const RunConfig& config, RunContext* ctx) {
+  ctx->config = config;
+  LANDMESH_RETURN_IF_ERROR(inspectRaster(config.dsmPath, "--dsm", &ctx->dsm));
+  if (!config.orthoPath.empty()) {
+    RasterInfo ortho;
+    LANDMESH_RETURN_IF_ERROR(inspectRaster(config.orthoPath, "--ortho", &ortho));
+    ctx->ortho = ortho;
+  }
+  LANDMESH_RETURN_IF_ERROR(validateInputs(ctx->dsm, ctx->ortho ? &*ctx->ortho : nullptr));
+  LANDMESH_RETURN_IF_ERROR(makeTilePlan(ctx->dsm.width, ctx->dsm.height, config.tiling, &ctx->plan));
+  if (config.fillHoles < 0)
+    return Status::badInput("--fill-holes: must be >= 0 sampled pixels, got " + std::to_string(config.fillHoles));
+  // The fill reads a margin of PX around each window: up to a tile's width
+  // it costs a few rows of pixels; a hole wider than a tile is no small hole.
+  if (config.fillHoles > ctx->plan.Cs)
+    return Status::badInput("--fill-holes " + std::to_string(config.fillHoles) + " is larger than a tile (Cs = " +
+                            std::to_string(ctx->plan.Cs) + " sampled pixels); holes that wide are not small");
+  ctx->frame = makeRasterFrame(ctx->dsm, config.tiling.sampling);
+  ctx->origin[0] = ctx->dsm.west();
+  ctx->origin[1] = ctx->dsm.south();
+  ctx->origin[2] = 0.0;
+  ctx->outDir = config.outDir;
+  ctx->tilesDir = ctx->outDir / "tiles";
+  ctx->tmpDir = ctx->outDir / ".landmesh" / "tmp";
+  ctx->preview = PreviewGrid::fit(ctx->frame.widthMetres(), ctx->frame.heightMetres(),
+                                  ctx->frame.pixelW * static_cast<double>(config.tiling.sampling));
+  return Status::ok();
+}
+
 bool RunContext::streamsByColumns() const {
   auto tiled = [](const RasterInfo& r) { return r.blockWidth > 0 && r.blockWidth < r.width; };
   return plan.Nh < plan.Nw && tiled(dsm) && (!ortho || tiled(*ortho));

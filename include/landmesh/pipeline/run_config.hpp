@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "landmesh/io/gltf_writer.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
+#include "landmesh/tiling/shard_plan.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
 
 namespace landmesh {
@@ -61,6 +63,9 @@ struct RunConfig {
   bool force = false;       // write into a non-empty folder that is not a landmesh run
   bool resume = false;      // skip the tiles a previous run of the same inputs and options finished
   bool quiet = false;
+  // Set: compute and write only this shard of the run into outDir, shared
+  // with the other shards (shard_scope.hpp); `landmesh finish` completes it.
+  std::optional<ShardSpec> shard;
   std::string commandLine;  // for the report
   // Called after each leaf tile this run computed has left the graph
   // (written or failed), with the number of such tiles so far, from one

@@ -26,7 +26,12 @@ struct RunOutcome {
 // (allocator settings are the application's: see RunConfig::afterTile).
 Status runLandmesh(const RunConfig& config, RunOutcome* outcome);
 
-// The tiling plan of a DSM as JSON (for `landmesh plan`).
-Status planJson(const std::string& dsmPath, const TilingParams& tiling, nlohmann::json* out);
+// The tiling plan of a DSM as JSON (for `landmesh plan`). With `shards` >
+// 0, also how a sharded run of that many shards splits it ("shards": block
+// level, tiles and halo per shard; `levelsOfDetail`: the run writes 3D
+// Tiles, which the split weighs); kBadInput naming --shards when there are
+// more shards than tiles.
+Status planJson(const std::string& dsmPath, const TilingParams& tiling, int shards, bool levelsOfDetail,
+                nlohmann::json* out);
 
 }  // namespace landmesh

@@ -41,6 +41,11 @@ struct RunContext {
   bool streamsByColumns() const;
 };
 
+// The context of a run of `config`: its inputs inspected and validated
+// (kBadInput naming the file or option), its plan, frame, origin, folders
+// (tmpDir: DIR/.landmesh/tmp) and preview grid.
+Status makeRunContext(const RunConfig& config, RunContext* ctx);
+
 // Step 1: reads the tile's mesh window (heights; colours when there is an
 // ortho and colour is weighted). On failure the status names file and tile.
 void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile);

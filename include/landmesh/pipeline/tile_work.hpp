@@ -55,6 +55,10 @@ struct DenseTile {
   TileResult result;
   HeightGrid grid;
   TileMesh mesh;
+  // A sharded run's halo tile whose seam sides its own shard parked: they
+  // were read instead of computed (by Side), and the dense stages skip it.
+  bool seamsRead = false;
+  std::array<std::vector<SeamPoint>, 4> seams;
 };
 
 // A cut tile waiting for its neighbours: compressed mesh and its seam sides.
