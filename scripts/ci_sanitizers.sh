@@ -4,7 +4,7 @@
 # and how long it took; the script fails on the first finding.
 #   1. ASan + UBSan build (build-asan, RelWithDebInfo): the unit suite
 #      without the third-party client tests (ctest -LE clients) and one
-#      very slow kill-and-resume test.
+#      very slow kill-and-resume tests, and the cluster tests.
 #   2. TSan build (build-tsan) against a oneTBB built with TSan from
 #      Debian's source of the installed version (scripts/build_tsan_tbb.sh,
 #      into build-tsan-tbb, reused when present): the pipeline and
@@ -62,9 +62,11 @@ if [[ " $steps " == *" asan "* ]]; then
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   # Left out (too slow under ASan, covered by the Release run of the same
   # suite): Robustness.KilledRunsResume* kills and resumes whole runs many
-  # times (~520 s under ASan on 2 loaded cores, more than the rest together).
-  run ctest --test-dir build-asan -LE clients -E '^Robustness\.KilledRunsResume' --output-on-failure -j "$jobs" \
-    --timeout 900
+  # times (~520 s under ASan on 2 loaded cores, more than the rest together),
+  # and so does ShardRun.AKilledShardResumes*; the cluster tests run the
+  # landmesh binary under a workload manager (label cluster).
+  run ctest --test-dir build-asan -LE 'clients|cluster' -E '^(Robustness\.KilledRunsResume|ShardRun\.AKilledShard)' \
+    --output-on-failure -j "$jobs" --timeout 900
   unset ASAN_OPTIONS UBSAN_OPTIONS
   finish "ASan + UBSan"
 fi

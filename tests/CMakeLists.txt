@@ -16,3 +16,5 @@ include(GoogleTest)
 gtest_discover_tests(landmesh_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # Real third-party clients (glTF-Validator, three.js, view3dscene, assimp) on real runs: label `clients`.
 add_subdirectory(clients)
+# The cluster runbooks (Slurm for real, Kubernetes manifests parsed): label `cluster`.
+add_subdirectory(cluster)
