@@ -18,6 +18,9 @@ spec:
         - name: finish
           image: landmesh:latest
           command: [landmesh, finish, --out, /shared/run, --threads, "2"]
+          env:
+            - name: GLIBC_TUNABLES   # glibc's heap on transparent huge pages (fewer page faults; see the README)
+              value: glibc.malloc.hugetlb=1
           resources:
             requests:
               cpu: "2"

@@ -38,6 +38,9 @@ spec:
             - auto/8
             - --resume
             - --quiet
+          env:
+            - name: GLIBC_TUNABLES   # glibc's heap on transparent huge pages (fewer page faults; see the README)
+              value: glibc.malloc.hugetlb=1
           resources:
             requests:
               cpu: "2"

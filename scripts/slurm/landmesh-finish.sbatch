@@ -9,6 +9,7 @@
 #SBATCH --mem=2G
 #SBATCH --output=landmesh-finish-%j.log
 set -euo pipefail
+export GLIBC_TUNABLES="${GLIBC_TUNABLES:-glibc.malloc.hugetlb=1}"  # as landmesh.sbatch
 if [ $# -ne 1 ]; then
   echo "landmesh-finish.sbatch: usage: sbatch [--dependency=afterok:JOB] $0 DIR" >&2
   exit 2

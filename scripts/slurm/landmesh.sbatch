@@ -18,6 +18,10 @@
 #SBATCH --requeue
 #SBATCH --output=landmesh-%A_%a.log
 set -euo pipefail
+# glibc's heap on transparent huge pages: a shard's process faults in its
+# working set in about 3 000 pages instead of 25 000 (about 0.3 CPU s each
+# on a virtual machine; bench/shard_bench.py).
+export GLIBC_TUNABLES="${GLIBC_TUNABLES:-glibc.malloc.hugetlb=1}"
 shards="${LANDMESH_SHARDS:-${SLURM_ARRAY_TASK_COUNT:-}}"
 if [ -z "${SLURM_ARRAY_TASK_ID:-}" ] || [ -z "$shards" ]; then
   echo "landmesh.sbatch: submit as a job array: sbatch --array=0-\$((N-1)) $0 --dsm DSM --out DIR ..." >&2
