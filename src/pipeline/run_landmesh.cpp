@@ -31,6 +31,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <unordered_map>
@@ -183,7 +184,11 @@ struct LeafState {
     std::vector<WritePtr> own;
     for (WritePtr& job : jobs) {
       TileResult& r = job->tile->result;
-      if (!owns(ctx.plan.indexOf(r.key))) continue;
+      if (!owns(ctx.plan.indexOf(r.key))) {  // a halo tile: its seams are merged, nothing else is needed
+        std::error_code ec;
+        if (!job->tile->spillPath.empty()) std::filesystem::remove(job->tile->spillPath, ec);
+        continue;
+      }
       const TileKey k = r.key;
       for (TileKey n : {TileKey{k.row, k.col - 1}, TileKey{k.row, k.col + 1}, TileKey{k.row - 1, k.col},
                         TileKey{k.row + 1, k.col}}) {
