@@ -1,4 +1,13 @@
 # Benchmarks (not tests): programs that print a human table and JSON lines.
+
+# Inputs and references of bench/pipeline_bench.py (GDAL only): the
+# real-surface mosaics, and hmm's heights and the errors of both meshes.
+foreach(tool make_real_mosaic mesh_error)
+  add_executable(${tool} ${tool}.cpp)
+  target_link_libraries(${tool} PRIVATE GDAL::GDAL)
+  target_compile_options(${tool} PRIVATE -Wall -Wextra)
+endforeach()
+
 # Only the benchmarks link meshoptimizer (Debian libmeshoptimizer-dev), the
 # reference the simplifier is compared against.
 find_path(MESHOPTIMIZER_INCLUDE_DIR meshoptimizer.h)
