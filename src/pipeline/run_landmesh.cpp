@@ -106,7 +106,8 @@ struct LeafState {
   TileReader* readerFor(TileResult& r) {
     std::unique_ptr<TileReader>& reader = readers.local();
     if (!reader) {
-      Status s = TileReader::open(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr, ctx.frame, &reader);
+      const ReadPattern pattern{ctx.plan.C0 * ctx.frame.s, ctx.streamsByColumns()};
+      Status s = TileReader::open(ctx.dsm, ctx.ortho ? &*ctx.ortho : nullptr, ctx.frame, &reader, pattern);
       if (!s.isOk()) {
         r.status = s.withContext("tile " + r.key.name());
         return nullptr;

@@ -7,8 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <cstring>
 #include <filesystem>
+#include <functional>
+#include <list>
+#include <map>
 #include <mutex>
+#include <unordered_map>
 
 namespace landmesh {
 namespace {
@@ -41,6 +47,203 @@ std::string crsDisplayName(const OGRSpatialReference& srs) {
   if (auth && code) return std::string(auth) + ":" + code;
   const char* name = srs.GetName();
   return name ? name : "unnamed CRS";
+}
+
+// The grid of decoded blocks of one raster: column and row edges (pixels)
+// of its compressed blocks, so that reading one cell decodes each block it
+// covers exactly once. A GeoTIFF's cells are its blocks (tiles or strips;
+// runs of thin strips are joined); a VRT mosaic of equal tiled sources
+// (the usual delivery) gets the blocks of every source, found through
+// GDAL's LocationInfo; anything else 512 x 512 pixels.
+struct CellGrid {
+  std::vector<int64_t> xs, ys;  // edges, from 0 to the raster's size
+  int64_t columns() const { return static_cast<int64_t>(xs.size()) - 1; }
+  int64_t rows() const { return static_cast<int64_t>(ys.size()) - 1; }
+};
+
+std::vector<int64_t> regularEdges(int64_t size, int64_t step) {
+  std::vector<int64_t> e;
+  for (int64_t v = 0; v < size; v += step) e.push_back(v);
+  e.push_back(size);
+  return e;
+}
+
+// Edges of a mosaic of tiles `tile` pixels wide, each cut into blocks of `block`.
+std::vector<int64_t> mosaicEdges(int64_t size, int64_t tile, int64_t block) {
+  std::vector<int64_t> e;
+  for (int64_t t = 0; t < size; t += tile)
+    for (int64_t v = t; v < std::min(size, t + tile); v += block) e.push_back(v);
+  e.push_back(size);
+  return e;
+}
+
+CellGrid cellGridOf(GDALDataset& ds) {
+  const int64_t w = ds.GetRasterXSize(), h = ds.GetRasterYSize();
+  GDALRasterBand* band = ds.GetRasterBand(1);
+  int bw = 0, bh = 0;
+  band->GetBlockSize(&bw, &bh);
+  CellGrid g;
+  const std::string driver = ds.GetDriver() ? ds.GetDriver()->GetDescription() : "";
+  if (driver == "VRT") {
+    // The source under the first pixel, and its own blocks.
+    const char* loc = band->GetMetadataItem("Pixel_0_0", "LocationInfo");
+    std::string file;
+    if (loc) {
+      const std::string s = loc;
+      const auto a = s.find("<File>"), b = s.find("</File>");
+      if (a != std::string::npos && b != std::string::npos) file = s.substr(a + 6, b - a - 6);
+    }
+    CPLErrorReset();
+    DatasetPtr src(file.empty() ? nullptr : GDALDataset::Open(file.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+    CPLErrorReset();
+    if (src) {
+      int sbw = 0, sbh = 0;
+      src->GetRasterBand(1)->GetBlockSize(&sbw, &sbh);
+      g.xs = mosaicEdges(w, src->GetRasterXSize(), std::max(1, sbw));
+      g.ys = mosaicEdges(h, src->GetRasterYSize(), std::max(1, sbh));
+      return g;
+    }
+    bw = bh = 512;
+  } else if (driver != "GTiff" || bw <= 0 || bh <= 0) {
+    bw = bh = 512;
+  }
+  // Thin strips (a few rows each) are joined into cells of about 64 k pixels.
+  const int64_t joined = std::max<int64_t>(1, (int64_t{1} << 16) / (int64_t{bw} * bh));
+  g.xs = regularEdges(w, bw);
+  g.ys = regularEdges(h, bh * (bw >= w ? joined : 1));
+  return g;
+}
+
+// Decoded cells of one raster, shared by the readers of a run. Reading a
+// cell decodes it outside the lock with the caller's own GDAL handle; a
+// second reader asking for a cell being decoded waits for it. Least
+// recently used cells go once the bytes exceed the budget.
+class CellCache {
+ public:
+  using Cell = std::shared_ptr<const std::vector<uint8_t>>;
+  using Decode = std::function<Status(int64_t column, int64_t row, std::vector<uint8_t>* bytes)>;
+
+  CellCache(CellGrid grid, int64_t budgetBytes) : grid_(std::move(grid)), budget_(budgetBytes) {}
+  const CellGrid& grid() const { return grid_; }
+
+  // The cell, decoded here when no reader has it. A cell another reader is
+  // decoding is waited for, or with `wait` false left: *out stays null.
+  Status get(int64_t column, int64_t row, const Decode& decode, Cell* out, bool wait = true) {
+    const int64_t key = row * grid_.columns() + column;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      auto it = entries_.find(key);
+      if (it == entries_.end()) break;
+      if (it->second.cell) {
+        lru_.splice(lru_.begin(), lru_, it->second.lru);
+        *out = it->second.cell;
+        return Status::ok();
+      }
+      if (!wait) return Status::ok();
+      ready_.wait(lock);  // another reader decodes it
+    }
+    entries_[key];  // in flight
+    lock.unlock();
+    auto bytes = std::make_shared<std::vector<uint8_t>>();
+    Status s = decode(column, row, bytes.get());
+    lock.lock();
+    if (!s.isOk()) {
+      entries_.erase(key);
+      ready_.notify_all();
+      return s;
+    }
+    Entry& e = entries_[key];
+    e.cell = bytes;
+    lru_.push_front(key);
+    e.lru = lru_.begin();
+    bytes_ += static_cast<int64_t>(bytes->size());
+    while (bytes_ > budget_ && lru_.size() > 1) {
+      const int64_t old = lru_.back();
+      lru_.pop_back();
+      bytes_ -= static_cast<int64_t>(entries_[old].cell->size());
+      entries_.erase(old);
+    }
+    ready_.notify_all();
+    *out = bytes;
+    return Status::ok();
+  }
+
+ private:
+  struct Entry {
+    Cell cell;  // null while being decoded
+    std::list<int64_t>::iterator lru;
+  };
+  CellGrid grid_;
+  int64_t budget_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::unordered_map<int64_t, Entry> entries_;
+  std::list<int64_t> lru_;  // most recently used first
+  int64_t bytes_ = 0;
+};
+
+// Cells of the band a row (or column) of windows touches, plus one for the
+// textures read a tile row later.
+int64_t bandCells(const CellGrid& g, const ReadPattern& p) {
+  auto across = [&](const std::vector<int64_t>& e) {
+    const int64_t mean = std::max<int64_t>(1, (e.back() - e.front()) / (static_cast<int64_t>(e.size()) - 1));
+    return (p.windowPixels + mean - 1) / mean + 3;
+  };
+  return p.byColumns ? g.rows() * std::min(g.columns(), across(g.xs)) : g.columns() * std::min(g.rows(), across(g.ys));
+}
+
+// One cache per raster file among the readers open at a time.
+std::shared_ptr<CellCache> sharedCellCache(const std::string& path, GDALDataset& ds, int pixelBytes,
+                                           const ReadPattern& pattern) {
+  static std::mutex mutex;
+  static std::map<std::string, std::weak_ptr<CellCache>> caches;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto c = caches[path].lock()) return c;
+  CellGrid grid = cellGridOf(ds);
+  const int64_t cellBytes = [&] {
+    int64_t widest = 1, tallest = 1;
+    for (std::size_t k = 1; k < grid.xs.size(); ++k) widest = std::max(widest, grid.xs[k] - grid.xs[k - 1]);
+    for (std::size_t k = 1; k < grid.ys.size(); ++k) tallest = std::max(tallest, grid.ys[k] - grid.ys[k - 1]);
+    return widest * tallest * pixelBytes;
+  }();
+  auto c = std::make_shared<CellCache>(grid, bandCells(grid, pattern) * cellBytes);
+  caches[path] = c;
+  return c;
+}
+
+// Copies the pixels of [x0, x1) x [y0, y1) from the cells of `cache` into
+// `dst` (row-major, (x1 - x0) pixels of pixelBytes per row).
+Status readThroughCells(CellCache& cache, const CellCache::Decode& decode, int pixelBytes, int64_t x0, int64_t y0,
+                        int64_t x1, int64_t y1, uint8_t* dst) {
+  const CellGrid& g = cache.grid();
+  auto first = [](const std::vector<int64_t>& e, int64_t v) {
+    return static_cast<int64_t>(std::upper_bound(e.begin(), e.end(), v) - e.begin()) - 1;
+  };
+  const int64_t w = x1 - x0;
+  // Cells another reader is decoding come last: meanwhile this one decodes
+  // the others (neighbouring windows share their overlap's cells).
+  std::vector<std::pair<int64_t, int64_t>> later;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int64_t r = first(g.ys, y0); r < g.rows() && g.ys[r] < y1; ++r)
+      for (int64_t c = first(g.xs, x0); c < g.columns() && g.xs[c] < x1; ++c) {
+      const bool deferred = std::find(later.begin(), later.end(), std::make_pair(c, r)) != later.end();
+      if (pass == 1 && !deferred) continue;
+      if (pass == 0 && deferred) continue;
+      CellCache::Cell cell;
+      LANDMESH_RETURN_IF_ERROR(cache.get(c, r, decode, &cell, /*wait=*/pass == 1));
+      if (!cell) {
+        later.emplace_back(c, r);
+        continue;
+      }
+      const int64_t cw = g.xs[c + 1] - g.xs[c];
+      const int64_t ax = std::max(x0, g.xs[c]), bx = std::min(x1, g.xs[c + 1]);
+      const int64_t ay = std::max(y0, g.ys[r]), by = std::min(y1, g.ys[r + 1]);
+      for (int64_t y = ay; y < by; ++y)
+        std::memcpy(dst + ((y - y0) * w + (ax - x0)) * pixelBytes,
+                    cell->data() + ((y - g.ys[r]) * cw + (ax - g.xs[c])) * pixelBytes,
+                    static_cast<std::size_t>((bx - ax) * pixelBytes));
+    }
+  return Status::ok();
 }
 
 }  // namespace
@@ -209,6 +412,22 @@ std::pair<int, int> textureSize(const RasterInfo& ortho, const Rect& ground) {
   return {std::max(1, static_cast<int>(std::lround(w))), std::max(1, static_cast<int>(std::lround(h)))};
 }
 
+int64_t readCacheBytes(const RasterInfo& dsm, const RasterInfo* ortho, const ReadPattern& pattern) {
+  int64_t total = 0;
+  auto add = [&](const RasterInfo& r, int pixelBytes) {
+    DatasetPtr ds = openReadOnly(r.path);
+    if (!ds) return;
+    const CellGrid g = cellGridOf(*ds);
+    int64_t widest = 1, tallest = 1;
+    for (std::size_t k = 1; k < g.xs.size(); ++k) widest = std::max(widest, g.xs[k] - g.xs[k - 1]);
+    for (std::size_t k = 1; k < g.ys.size(); ++k) tallest = std::max(tallest, g.ys[k] - g.ys[k - 1]);
+    total += bandCells(g, pattern) * widest * tallest * pixelBytes;
+  };
+  add(dsm, 4);
+  if (ortho) add(*ortho, 3);
+  return total;
+}
+
 struct TileReader::Impl {
   RasterInfo dsmInfo;
   RasterInfo orthoInfo;
@@ -216,8 +435,41 @@ struct TileReader::Impl {
   RasterFrame frame;
   DatasetPtr dsm;
   DatasetPtr ortho;
+  std::shared_ptr<CellCache> dsmCells, orthoCells;  // shared with the run's other readers
   std::vector<float> original;  // scratch: original pixels of a window
   std::vector<uint8_t> scratch;
+  std::vector<uint8_t> staging;  // scratch: orthophoto pixels read through the cells
+
+  // Decodes one cell of the DSM (Float32) or the orthophoto (RGB) with this reader's handles.
+  Status decodeDsmCell(int64_t c, int64_t r, std::vector<uint8_t>* bytes) {
+    const CellGrid& g = dsmCells->grid();
+    const int x = static_cast<int>(g.xs[c]), y = static_cast<int>(g.ys[r]);
+    const int w = static_cast<int>(g.xs[c + 1] - g.xs[c]), h = static_cast<int>(g.ys[r + 1] - g.ys[r]);
+    bytes->resize(static_cast<std::size_t>(w) * h * sizeof(float));
+    CPLErrorReset();
+    const CPLErr e = dsm->GetRasterBand(1)->RasterIO(GF_Read, x, y, w, h, bytes->data(), w, h, GDT_Float32, 0, 0, nullptr);
+    dsm->FlushCache(false);  // the cell holds the pixels now: no second copy in GDAL's cache
+    if (e != CE_None)
+      return Status::runtime("--dsm " + dsmInfo.path + ": cannot read pixels [" + std::to_string(x) + "," +
+                             std::to_string(x + w) + ") x [" + std::to_string(y) + "," + std::to_string(y + h) +
+                             "): " + gdalMessage());
+    return Status::ok();
+  }
+  Status decodeOrthoCell(int64_t c, int64_t r, std::vector<uint8_t>* bytes) {
+    const CellGrid& g = orthoCells->grid();
+    const int x = static_cast<int>(g.xs[c]), y = static_cast<int>(g.ys[r]);
+    const int w = static_cast<int>(g.xs[c + 1] - g.xs[c]), h = static_cast<int>(g.ys[r + 1] - g.ys[r]);
+    bytes->resize(static_cast<std::size_t>(w) * h * 3);
+    int bands[3] = {1, 2, 3};
+    CPLErrorReset();
+    const CPLErr e = ortho->RasterIO(GF_Read, x, y, w, h, bytes->data(), w, h, GDT_Byte, 3, bands, 3,
+                                     static_cast<GSpacing>(w) * 3, 1, nullptr);
+    ortho->FlushCache(false);
+    if (e != CE_None)
+      return Status::runtime("--ortho " + orthoInfo.path + ": cannot read pixels near column " + std::to_string(x) +
+                             ", row " + std::to_string(y) + ": " + gdalMessage());
+    return Status::ok();
+  }
 };
 
 TileReader::TileReader() : impl_(std::make_unique<Impl>()) {}
@@ -225,17 +477,19 @@ TileReader::~TileReader() = default;
 bool TileReader::hasOrtho() const { return impl_->hasOrtho; }
 
 Status TileReader::open(const RasterInfo& dsm, const RasterInfo* ortho, const RasterFrame& frame,
-                        std::unique_ptr<TileReader>* out) {
+                        std::unique_ptr<TileReader>* out, const ReadPattern& pattern) {
   std::unique_ptr<TileReader> r(new TileReader());
   r->impl_->dsmInfo = dsm;
   r->impl_->frame = frame;
   r->impl_->dsm = openReadOnly(dsm.path);
   if (!r->impl_->dsm) return Status::runtime("--dsm " + dsm.path + ": cannot open (" + gdalMessage() + ")");
+  r->impl_->dsmCells = sharedCellCache(dsm.path, *r->impl_->dsm, sizeof(float), pattern);
   if (ortho) {
     r->impl_->hasOrtho = true;
     r->impl_->orthoInfo = *ortho;
     r->impl_->ortho = openReadOnly(ortho->path);
     if (!r->impl_->ortho) return Status::runtime("--ortho " + ortho->path + ": cannot open (" + gdalMessage() + ")");
+    r->impl_->orthoCells = sharedCellCache(ortho->path + "\n(rgb)", *r->impl_->ortho, 3, pattern);
   }
   *out = std::move(r);
   return Status::ok();
@@ -249,14 +503,9 @@ Status TileReader::readHeights(const PixelRect& window, HeightGrid* grid) {
   const int64_t ox1 = std::min(f.W, window.x1 * s), oy1 = std::min(f.H, window.y1 * s);
   const int64_t ow = ox1 - ox0, oh = oy1 - oy0;
   m.original.resize(static_cast<std::size_t>(ow * oh));
-  CPLErrorReset();
-  GDALRasterBand* band = m.dsm->GetRasterBand(1);
-  if (band->RasterIO(GF_Read, static_cast<int>(ox0), static_cast<int>(oy0), static_cast<int>(ow), static_cast<int>(oh),
-                     m.original.data(), static_cast<int>(ow), static_cast<int>(oh), GDT_Float32, 0, 0, nullptr) != CE_None) {
-    return Status::runtime("--dsm " + m.dsmInfo.path + ": cannot read pixels [" + std::to_string(ox0) + "," +
-                           std::to_string(ox1) + ") x [" + std::to_string(oy0) + "," + std::to_string(oy1) +
-                           "): " + gdalMessage());
-  }
+  LANDMESH_RETURN_IF_ERROR(readThroughCells(
+      *m.dsmCells, [&m](int64_t c, int64_t r, std::vector<uint8_t>* b) { return m.decodeDsmCell(c, r, b); },
+      sizeof(float), ox0, oy0, ox1, oy1, reinterpret_cast<uint8_t*>(m.original.data())));
   const bool hasNodata = m.dsmInfo.hasNodata;
   const float nodata = static_cast<float>(m.dsmInfo.nodata);
   // Stored values to heights (band scale and offset, e.g. centimetres in
@@ -339,6 +588,17 @@ Status TileReader::readTexture(const Rect& ground, int widthPx, int heightPx, st
   }
   int bands[3] = {1, 2, 3};
   uint8_t* dst = rgb->data() + (static_cast<std::size_t>(ja) * widthPx + ia) * 3;
+  if (aligned) {
+    // Same grid as the DSM: straight from the shared decoded cells.
+    m.staging.resize(static_cast<std::size_t>(nw) * nh * 3);
+    LANDMESH_RETURN_IF_ERROR(readThroughCells(
+        *m.orthoCells, [&m](int64_t c, int64_t r, std::vector<uint8_t>* b) { return m.decodeOrthoCell(c, r, b); }, 3,
+        nx, ny, int64_t{nx} + nw, int64_t{ny} + nh, m.staging.data()));
+    for (int j = 0; j < nh; ++j)
+      std::memcpy(dst + static_cast<std::size_t>(j) * widthPx * 3, m.staging.data() + static_cast<std::size_t>(j) * nw * 3,
+                  static_cast<std::size_t>(nw) * 3);
+    return Status::ok();
+  }
   CPLErrorReset();
   if (m.ortho->RasterIO(GF_Read, nx, ny, nw, nh, dst, aligned ? nw : bw, aligned ? nh : bh, GDT_Byte, 3, bands, 3,
                         static_cast<GSpacing>(widthPx) * 3, 1, aligned ? nullptr : &extra) != CE_None) {

@@ -72,6 +72,19 @@ Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m);
 // The raster frame of a DSM for sampling rate s.
 RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling);
 
+// How a run's windows walk the raster, so that the readers can keep the
+// decoded blocks the next windows need: the band of blocks one row (or
+// column) of windows touches, overlap included, plus one row for the
+// textures read when a tile is written, one row later.
+struct ReadPattern {
+  int64_t windowPixels = 512;  // side of the largest window, original pixels
+  bool byColumns = false;      // windows stream column by column (else row by row)
+};
+
+// Bytes of decoded blocks the readers of one input keep for `pattern`
+// (DSM and orthophoto together; each block once whatever the threads).
+int64_t readCacheBytes(const RasterInfo& dsm, const RasterInfo* ortho, const ReadPattern& pattern);
+
 class TileReader {
  public:
   ~TileReader();
@@ -79,8 +92,13 @@ class TileReader {
   TileReader& operator=(const TileReader&) = delete;
 
   // Opens its own handles on the DSM and (if non-null) the orthophoto.
+  // Readers opened on the same files at the same time share one cache of
+  // decoded blocks (thread-safe; a block is decoded by one reader, the others
+  // wait for it), sized for `pattern`: a compressed block is decoded about
+  // once per run, whatever the thread count. Each reader decodes with its
+  // own GDAL handles.
   static Status open(const RasterInfo& dsm, const RasterInfo* ortho, const RasterFrame& frame,
-                     std::unique_ptr<TileReader>* out);
+                     std::unique_ptr<TileReader>* out, const ReadPattern& pattern = {});
 
   // Reads the sampled pixels of `window` (sampled pixel indices) into `grid`:
   // z (mean of the valid original pixels of each s x s block, each as the
