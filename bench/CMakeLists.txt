@@ -7,6 +7,9 @@ foreach(tool make_real_mosaic mesh_error)
   target_link_libraries(${tool} PRIVATE GDAL::GDAL)
   target_compile_options(${tool} PRIVATE -Wall -Wextra)
 endforeach()
+# Preloaded by pipeline_bench.py --count-decodes: compressed blocks decoded per file.
+add_library(decode_counter SHARED decode_counter.cpp)
+target_link_libraries(decode_counter PRIVATE ${CMAKE_DL_LIBS})
 
 # Only the benchmarks link meshoptimizer (Debian libmeshoptimizer-dev), the
 # reference the simplifier is compared against.

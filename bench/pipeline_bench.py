@@ -21,6 +21,10 @@ neighbours at once, and (unless --no-check) `landmesh check` on the written
 tiles: cracks, T-junctions, coverage, and the vertical RMSE and maximum error
 within 2 sampled pixels of a seam next to the rest.
 
+--count-decodes records how many compressed blocks of the DSM and the
+orthophoto each run decoded (libtiff calls, counted by a preloaded
+library), beside the files' block counts (`gdalinfo`: blocks across x down).
+
 --hmm PATH runs that hmm binary (greedy insertion, one thread) on the same
 raster, GeoTIFF delivery, up to --hmm-max-mpx million pixels, at landmesh's
 triangle count, and prints its time, RMSE and maximum error beside
@@ -33,7 +37,8 @@ scripts/compare_bench.py compares.
     bench/pipeline_bench.py [--build build] [--sizes 6000x6000,24480x11570]
                             [--scenes town,bresse,montpellier,ahn] [--delivery geotiff,vrt]
                             [--work DIR] [--data ../shared/data] [--hmm PATH]
-                            [--label TEXT] [--json FILE | --no-record] [--commit ID] [--no-check]
+                            [--count-decodes] [--label TEXT] [--json FILE | --no-record] [--commit ID]
+                            [--no-check]
                             [-- extra landmesh run options]
 """
 import argparse
@@ -58,10 +63,11 @@ REAL = {
 STAGES = ["read", "mesh", "simplify", "cut", "stitch", "texture", "write"]
 
 
-def run(cmd, capture=False):
+def run(cmd, capture=False, env=None):
     start = time.monotonic()
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          env=dict(os.environ, **env) if env else None)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.monotonic() - start
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -132,6 +138,8 @@ def main():
                     help="folder of the real samples (default: ../shared/data beside the checkout)")
     ap.add_argument("--work", default="/tmp/landmesh-bench", help="where generated inputs and outputs go")
     ap.add_argument("--hmm", default=None, help="an hmm binary to run on the same rasters (reference)")
+    ap.add_argument("--count-decodes", action="store_true",
+                    help="count the compressed blocks each run decodes (preloads build/bench/libdecode_counter.so)")
     ap.add_argument("--hmm-max-mpx", type=float, default=40.0, help="largest raster (million pixels) given to hmm")
     ap.add_argument("--json", default=bench_results.default_path("pipeline"),
                     help="append one JSON line per run to this file (default: bench/results/pipeline.jsonl)")
@@ -176,7 +184,11 @@ def main():
                 if not args.no_ortho:
                     cmd += ["--ortho", ortho]
                 cmd += args.extra
-                wall, cpu = run(cmd)
+                env, counts = None, os.path.join(args.work, "decodes.json")
+                if args.count_decodes:
+                    env = {"LD_PRELOAD": os.path.abspath(os.path.join(args.build, "bench", "libdecode_counter.so")),
+                           "LANDMESH_DECODE_COUNT_FILE": counts}
+                wall, cpu = run(cmd, env=env)
                 with open(os.path.join(out, "report.json")) as f:
                     report = json.load(f)
                 used_threads = report["options"]["threads"]
@@ -197,6 +209,12 @@ def main():
                     "stage_thread_s": {k: round(v, 3)
                                        for k, v in report["seconds"]["per_stage_thread_seconds"].items()},
                 }
+                if args.count_decodes:
+                    with open(counts) as f:
+                        decoded = json.load(f)
+                    row["decoded_blocks"] = {
+                        "dsm": sum(v for k, v in decoded.items() if os.path.basename(k).startswith("dsm")),
+                        "ortho": sum(v for k, v in decoded.items() if os.path.basename(k).startswith("ortho"))}
                 if not args.no_check:
                     # Independent check of the written OBJ tiles (not timed): watertightness,
                     # and the vertical error within 2 sampled pixels of a seam vs the rest.
