@@ -50,7 +50,8 @@ class Reader {
     uint64_t n = 0;
     if (!get(&n) || n > (bytes_.size() - at_) / sizeof(T)) return false;
     v->resize(n);
-    std::memcpy(v->data(), bytes_.data() + at_, n * sizeof(T));
+    // An empty vector's data() may be null, which memcpy must not be given.
+    if (n != 0) std::memcpy(v->data(), bytes_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
     return true;
   }
