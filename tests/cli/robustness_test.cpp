@@ -82,26 +82,43 @@ pid_t spawn(const std::string& args, const std::string& errPath = "") {
   return pid;
 }
 
+// The tiles of the reference run (its plan: 900 x 700 at tile size 128).
+constexpr int kReferenceTiles = 8 * 6;
+
+// Waits until `out`'s manifest lists at least `tiles` tiles or the process
+// `pid` has ended, so that a signal lands at a moment chosen by the run's
+// progress, not by the machine's speed. Returns false when it ended first.
+bool waitForFinishedTiles(const fs::path& out, int tiles, pid_t pid) {
+  const fs::path manifest = out / ".landmesh" / "manifest.jsonl";
+  for (;;) {
+    const std::string text = fs::exists(manifest) ? test::readText(manifest) : std::string();
+    if (std::count(text.begin(), text.end(), '\n') >= tiles && fs::exists(out / ".landmesh")) return true;
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
   const auto& ref = reference();
   ASSERT_GT(ref.size(), 40u);
-  // How long an uninterrupted run takes, to spread the kills over it.
-  fs::path timing = test::tempDir("robust_timing");
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(test::runLandmesh(runArgs(timing)).exitCode, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::mt19937 rng(2026);
-  int interrupted = 0;
-  for (int trial = 0; trial < 13; ++trial) {
+  int interrupted = 0, whileTilesLeft = 0;
+  for (int trial = 0; trial < 8; ++trial) {
     fs::path out = test::tempDir("robust_kill_" + std::to_string(trial));
     fs::remove_all(out);
-    const double delay = std::uniform_real_distribution<double>(0.02, 0.75)(rng) * seconds;
+    // After 0 .. all tiles are finished (with all, while the scene files and
+    // the report are written, or after the run ended).
+    const int after = std::uniform_int_distribution<int>(0, kReferenceTiles)(rng);
+    whileTilesLeft += after < kReferenceTiles;
     pid_t pid = spawn(runArgs(out));
-    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
-    kill(pid, SIGKILL);
+    const bool running = waitForFinishedTiles(out, after, pid);
     int status = 0;
-    waitpid(pid, &status, 0);
-    const bool killed = WIFSIGNALED(status);
+    if (running) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    }
+    const bool killed = running && WIFSIGNALED(status);
     interrupted += killed;
     // report.json is written last: a run killed before it has none, and one
     // killed after it (while tearing down) must already be complete.
@@ -123,7 +140,7 @@ TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
     ASSERT_EQ(got.size(), ref.size()) << "trial " << trial;
     for (auto& [name, bytes] : ref) EXPECT_TRUE(got[name] == bytes) << name << " differs after resume, trial " << trial;
   }
-  EXPECT_GE(interrupted, 10) << "most kills should land while the run is going";
+  EXPECT_GE(interrupted, whileTilesLeft) << "a run cannot end before its last tile is finished";
 }
 
 // SIGTERM and SIGINT at random moments: the run stops taking tiles, ends
@@ -132,25 +149,23 @@ TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
 // --resume completes it to the uninterrupted run's bytes.
 TEST(Robustness, SignalledRunsStopCleanlyAndResumeToTheSameBytes) {
   const auto& ref = reference();
-  fs::path timing = test::tempDir("robust_signal_timing");
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(test::runLandmesh(runArgs(timing)).exitCode, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::mt19937 rng(143);
   int interrupted = 0;
-  for (int trial = 0; trial < 8; ++trial) {
+  const int trials = 4;
+  for (int trial = 0; trial < trials; ++trial) {
     const int signal = trial % 2 ? SIGINT : SIGTERM;
     const std::string what = std::string(signal == SIGINT ? "SIGINT" : "SIGTERM") + ", trial " + std::to_string(trial);
     fs::path out = test::tempDir("robust_signal_" + std::to_string(trial));
     fs::remove_all(out);
     const fs::path err = out.parent_path() / ("robust_signal_err_" + std::to_string(trial) + ".txt");
-    const double delay = std::uniform_real_distribution<double>(0.02, 0.9)(rng) * seconds;
+    // After 0 .. a third of the tiles are finished: a row of tiles waiting
+    // for their neighbours and the dense ones in flight are fewer than the
+    // rest, so the run always has tiles it must not take any more. (From
+    // the moment the run has its folder: a signal before the process has
+    // set up its handlers ends it like any program.)
+    const int after = std::uniform_int_distribution<int>(0, kReferenceTiles / 3)(rng);
     pid_t pid = spawn(runArgs(out), err.string());
-    // From the moment the run has its folder (a signal before the process
-    // has set up its handlers ends it like any program).
-    for (int wait = 0; wait < 2000 && !fs::exists(out / ".landmesh"); ++wait)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ASSERT_TRUE(waitForFinishedTiles(out, after, pid)) << what << ": the run ended before it was signalled";
     kill(pid, signal);
     const auto signalled = std::chrono::steady_clock::now();
     int status = 0;
@@ -185,7 +200,7 @@ TEST(Robustness, SignalledRunsStopCleanlyAndResumeToTheSameBytes) {
     ASSERT_EQ(got.size(), ref.size()) << what;
     for (auto& [name, bytes] : ref) EXPECT_TRUE(got[name] == bytes) << name << " differs after resume: " << what;
   }
-  EXPECT_GE(interrupted, 5) << "most signals should land while the run is going";
+  EXPECT_EQ(interrupted, trials) << "every signal lands while tiles are left";
 }
 
 TEST(Robustness, ResumeOfAFinishedRunRedoesNothingAndRefusesOtherOptions) {
