@@ -38,6 +38,7 @@ target_compile_definitions(landmesh_lib PUBLIC LANDMESH_VERSION="${PROJECT_VERSI
 target_compile_options(landmesh_lib PRIVATE -Wall -Wextra)
 target_link_libraries(landmesh_lib PUBLIC GDAL::GDAL TBB::tbb PkgConfig::TURBOJPEG PkgConfig::ZSTD PNG::PNG
                                           nlohmann_json::nlohmann_json)
+target_link_libraries(landmesh_lib PRIVATE PROJ::proj)
 landmesh_sanitize(landmesh_lib)
 # meshoptimizer (Debian libmeshoptimizer-dev), when found: EXT_meshopt_compression in the glb writer.
 find_path(MESHOPTIMIZER_INCLUDE_DIR meshoptimizer.h)

@@ -5,6 +5,10 @@ if(NOT GDAL_FOUND)
   find_package(GDAL REQUIRED)  # FindGDAL module shipped with CMake
 endif()
 find_package(TBB REQUIRED)
+# libproj-dev: 3D Tiles placement (src/geo/georeference.cpp) and the tests
+# that check it against PROJ directly. GDAL links PROJ already; landmesh
+# calls it itself to choose transformations and name missing geoid grids.
+find_package(PROJ CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 if(NOT CLI11_FOUND)

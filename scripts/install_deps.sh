@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(build-essential cmake ninja-build ccache pkg-config
   libgdal-dev libtbb-dev libturbojpeg0-dev libzstd-dev libpng-dev libgtest-dev
-  libcli11-dev nlohmann-json3-dev libmeshoptimizer-dev)
+  libcli11-dev nlohmann-json3-dev libmeshoptimizer-dev libproj-dev proj-data)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -2,7 +2,9 @@ find_package(GTest REQUIRED)
 # Tests live beside the area they test: tests/<area>/<name>_test.cpp.
 file(GLOB_RECURSE LANDMESH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(landmesh_tests ${LANDMESH_TEST_SOURCES})
-target_link_libraries(landmesh_tests PRIVATE landmesh_lib GTest::gtest GTest::gtest_main)
+# PROJ directly: the placement tests check landmesh's 3D Tiles against PROJ's
+# own transformation, not against landmesh's frame code.
+target_link_libraries(landmesh_tests PRIVATE landmesh_lib GTest::gtest GTest::gtest_main PROJ::proj)
 target_include_directories(landmesh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(landmesh_tests PRIVATE
   LANDMESH_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"

@@ -341,6 +341,14 @@ std::string glbContainer(const json& doc, const std::string& bin) {
 
 }  // namespace
 
+double glbPositionError(const Vec3& lo, const Vec3& hi, const GlbOptions& options) {
+  const double half = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 0.0}) / 2;
+  // Quantized: half a step of the int16 grid over [-scale, scale] (scale at
+  // least 1 mm, as formatGlb makes it); float32: one unit in the last place
+  // of the largest offset from the centre (rounding gives half of it).
+  return options.quantize ? std::max(half, 1e-3) / 32767.0 : half * 0x1p-23;
+}
+
 bool glbMeshoptAvailable() {
 #if LANDMESH_HAVE_MESHOPTIMIZER
   return true;
@@ -357,12 +365,18 @@ std::string formatGlb(const TileMesh& mesh, const std::vector<Uv>& uv, const std
   const bool textured = hasGeometry && jpeg && !jpeg->empty() && uv.size() == n;
 
   json doc;
-  doc["asset"] = {{"version", "2.0"},
-                  {"generator", "landmesh " LANDMESH_VERSION},
-                  {"extras",
-                   {{"tile", tile.name},
-                    {"origin", {tile.origin[0], tile.origin[1], tile.origin[2]}},
-                    {"frame", "y up: x = E - x0, y = height, z = -(N - y0); metres; node translation = tile centre"}}}};
+  doc["asset"] = {{"version", "2.0"}, {"generator", "landmesh " LANDMESH_VERSION}};
+  if (tile.tileFrame) {
+    doc["asset"]["extras"] = {
+        {"tile", tile.name},
+        {"frame", "y up: x = east, y = up, z = -north in the 3D Tiles tile's east-north-up frame (its transform in "
+                  "tileset.json); metres; node translation = tile centre"}};
+  } else {
+    doc["asset"]["extras"] = {
+        {"tile", tile.name},
+        {"origin", {tile.origin[0], tile.origin[1], tile.origin[2]}},
+        {"frame", "y up: x = E - x0, y = height, z = -(N - y0); metres; node translation = tile centre"}};
+  }
   doc["scene"] = 0;
   doc["scenes"] = json::array({{{"nodes", {0}}}});
   json node = {{"name", tile.name}};

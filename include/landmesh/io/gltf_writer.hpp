@@ -7,7 +7,10 @@
 // relative to the tile's bounding-box centre, which is the node's
 // translation (a double in the JSON), so float32 keeps sub-millimetre
 // precision however far the tile lies from the origin. `asset.extras` holds
-// the run's origin [x0, y0, z0] and the tile name.
+// the run's origin [x0, y0, z0] and the tile name. A tile of a 3D Tiles
+// tileset (TileText::tileFrame) is given in its tile's east-north-up frame
+// instead (x east, y north, z up, metres from the tile's centre), written
+// the same way, (east, up, -north).
 //
 // Texture: glTF's v = 0 is the top of the image, landmesh's Uv has v
 // pointing north (v = 0 at the bottom, as OBJ and VRML), so TEXCOORD_0 is
@@ -40,6 +43,12 @@ struct GlbOptions {
   // landmesh was built without meshoptimizer (see glbMeshoptAvailable()).
   bool meshopt = false;
 };
+
+// The largest difference, per axis, between a position given to formatGlb
+// and the one a reader decodes (metres), for a mesh whose positions span
+// the box [lo, hi]: float32 rounding of positions relative to the box's
+// centre, or with `quantize` the 16-bit grid over the largest extent.
+double glbPositionError(const Vec3& lo, const Vec3& hi, const GlbOptions& options);
 
 // True when this build links meshoptimizer, i.e. GlbOptions::meshopt works.
 bool glbMeshoptAvailable();

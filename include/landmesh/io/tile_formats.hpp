@@ -22,6 +22,9 @@ struct TileText {
   std::string name;      // "R_C"
   std::string textureFile;  // "R_C.jpg", empty when untextured
   double origin[3] = {0, 0, 0};
+  // glb only: the mesh is in its 3D Tiles tile's east-north-up frame
+  // (geo/globe_tile.hpp), not the raster frame; asset.extras says so.
+  bool tileFrame = false;
 };
 
 // OBJ text. `uv` is empty (untextured) or one per vertex.
