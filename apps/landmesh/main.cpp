@@ -154,6 +154,13 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs* a) {
   cmd->add_option("--jpeg-quality", run.jpegQuality, "JPEG quality of the texture tiles (1..100)")
       ->capture_default_str()
       ->check(kJpegQuality);
+  cmd->add_option("--crs", run.geo.crs,
+                  "The DSM's CRS (e.g. EPSG:2154, or EPSG:2154+5720 with its heights' datum), replacing the one "
+                  "its file names, or giving one to a file that names none; 3D Tiles need one");
+  cmd->add_option("--vertical-crs", run.geo.verticalCrs,
+                  "3D Tiles: the heights' vertical CRS (e.g. EPSG:5773 EGM96, EPSG:5720 NGF-IGN69, EPSG:5709 NAP), "
+                  "converted to ellipsoidal heights through PROJ's geoid grid, or 'ellipsoidal'; default: the "
+                  "DSM CRS's vertical part, else ellipsoidal");
   cmd->add_flag("--resume", run.resume,
                 "Skip the tiles a previous run into --out finished (same inputs and options); same bytes as an "
                 "uninterrupted run");

@@ -59,7 +59,7 @@ nlohmann::json lodLevelsJson(const LodLevels& lod, const std::vector<std::vector
     for (const TileResult& r : levels[L]) {
       tris += r.trianglesOut, merged += r.trianglesIn, maxError = std::max(maxError, r.error.max);
       simplifySeconds += r.seconds.simplify;
-      allSeconds += r.seconds.simplify + r.seconds.texture + r.seconds.write;
+      allSeconds += r.seconds.simplify + r.seconds.texture + r.seconds.globe + r.seconds.write;
     }
     out.push_back({{"level", L}, {"tiles", levels[L].size()}, {"triangles", tris},
                    {"children_triangles", merged}, {"max_error", maxError},

@@ -11,10 +11,17 @@
 namespace landmesh {
 namespace fs = std::filesystem;
 
+namespace {
+
+nlohmann::json vec(const Vec3& v) { return {v.x, v.y, v.z}; }
+Vec3 vec(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+}  // namespace
+
 nlohmann::json tileRecord(const TileResult& r) {
   nlohmann::json files = nlohmann::json::object();
   for (const auto& [name, sum] : r.files) files[name] = std::to_string(sum);
-  return {{"row", r.key.row},
+  nlohmann::json record = {{"row", r.key.row},
           {"col", r.key.col},
           {"triangles_in", r.trianglesIn},
           {"triangles_out", r.trianglesOut},
@@ -26,6 +33,13 @@ nlohmann::json tileRecord(const TileResult& r) {
           {"filled_pixels", r.filledPixels},
           {"open_pixels", r.openPixels},
           {"files", files}};
+  // 3D Tiles: where the glb sits, so that a resumed run's tileset.json
+  // needs no finished tile's mesh.
+  if (r.globe.placed) {
+    record["globe"] = {{"frame_origin", vec(r.globe.frameOrigin)}, {"position_error", r.globe.positionError}};
+    if (r.globe.hasBox) record["globe"]["box"] = {vec(r.globe.lo), vec(r.globe.hi)};
+  }
+  return record;
 }
 
 bool parseTileRecord(const nlohmann::json& j, TileResult* r) {
@@ -40,6 +54,15 @@ bool parseTileRecord(const nlohmann::json& j, TileResult* r) {
     r->zmax = j.at("zmax").get<double>();
     r->filledPixels = j.value("filled_pixels", int64_t{0});
     r->openPixels = j.value("open_pixels", int64_t{0});
+    r->globe = GlobePlacement{};
+    if (j.contains("globe")) {
+      const nlohmann::json& g = j.at("globe");
+      r->globe.placed = true;
+      r->globe.frameOrigin = vec(g.at("frame_origin"));
+      r->globe.positionError = g.at("position_error").get<double>();
+      r->globe.hasBox = g.contains("box");
+      if (r->globe.hasBox) r->globe.lo = vec(g.at("box").at(0)), r->globe.hi = vec(g.at("box").at(1));
+    }
     r->files.clear();
     for (const auto& [name, sum] : j.at("files").items()) r->files.emplace_back(name, std::stoull(sum.get<std::string>()));
     r->status = Status::ok();

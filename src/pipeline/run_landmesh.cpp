@@ -401,6 +401,7 @@ Status runShard(const RunConfig& config, RunOutcome* outcome) {
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(makeRunContext(config, &ctx));
+  noteAssumedHeights(ctx);
   auto stopped = [&] { return config.stop && config.stop->load() != 0; };
   if (stopped()) {  // before the folder is touched
     outcome->interrupted = true;
@@ -490,6 +491,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(makeRunContext(config, &ctx));
+  noteAssumedHeights(ctx);
   auto stopped = [&] { return config.stop && config.stop->load() != 0; };
   if (stopped()) {  // before the folder is touched
     outcome->interrupted = true;

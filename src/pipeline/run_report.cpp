@@ -146,7 +146,7 @@ nlohmann::json RunTotals::tilesJson(nlohmann::json* report) const {
   (*report)["stage_thread_seconds"] = {{"read", stages.read},         {"mesh", stages.mesh},
                                        {"simplify", stages.simplify}, {"cut", stages.cut},
                                        {"stitch", stages.stitch},     {"texture", stages.texture},
-                                       {"write", stages.write}};
+                                       {"write", stages.write},       {"globe", stages.globe}};
   return list;
 }
 
@@ -194,6 +194,8 @@ nlohmann::json runFingerprint(const RunContext& ctx) {
           {"glb_compression", glbCompressionName(c.glb)},
           {"jpeg_quality", c.jpegQuality}};
   if (c.fillHoles > 0) fingerprint["fill_holes"] = c.fillHoles;
+  if (!c.geo.crs.empty()) fingerprint["crs"] = c.geo.crs;
+  if (!c.geo.verticalCrs.empty()) fingerprint["vertical_crs"] = c.geo.verticalCrs;
   return fingerprint;
 }
 
@@ -231,7 +233,10 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
                             {"jpeg_quality", c.jpegQuality},
                             {"color_weight", c.simplifyOptions.colorWeight},
                             {"stitch_epsilon", c.stitchOptions.epsilon},
-                            {"fill_holes", c.fillHoles}};
+                            {"fill_holes", c.fillHoles},
+                            {"crs", c.geo.crs.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.geo.crs)},
+                            {"vertical_crs",
+                             c.geo.verticalCrs.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.geo.verticalCrs)}};
   if (c.simplifyOptions.ratio > 0) {
     options["ratio"] = c.simplifyOptions.ratio;
     options["max_error"] = nullptr;
@@ -244,6 +249,19 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
   report["plan"]["stream_order"] = ctx.streamsByColumns() ? "columns" : "rows";
   report["origin"] = {ctx.origin[0], ctx.origin[1], ctx.origin[2]};
   report["crs"] = ctx.dsm.crsName.empty() ? nlohmann::json(nullptr) : nlohmann::json(ctx.dsm.crsName);
+  // 3D Tiles: how (E, N, height) reached the globe; the other formats keep
+  // the DSM's own coordinates and heights.
+  report["georeference"] = nullptr;
+  if (ctx.globe) {
+    const Georeference& g = *ctx.globe;
+    report["georeference"] = {{"horizontal_crs", g.horizontal},
+                              {"vertical_crs", g.vertical},
+                              {"vertical_crs_from", g.verticalSource},
+                              {"to", "EPSG:4978 (WGS 84 earth-centred, earth-fixed)"},
+                              {"operation", g.operation},
+                              {"operation_accuracy_m", g.accuracy >= 0 ? nlohmann::json(g.accuracy) : nlohmann::json(nullptr)},
+                              {"grids", g.grids}};
+  }
   nlohmann::json list = totals.tilesJson(&report);
   nlohmann::json stages = report["stage_thread_seconds"];
   report.erase("stage_thread_seconds");

@@ -16,9 +16,7 @@ Status writeTileset(const RunContext& ctx, const LodLevels& lod, const std::vect
   std::vector<TilesetNode> nodes;
   int root = -1;
   LANDMESH_RETURN_IF_ERROR(tilesetNodes(contexts, levels, &nodes, &root));
-  std::array<double, 16> transform;
-  LANDMESH_RETURN_IF_ERROR(localToEcefTransform(ctx.dsm, &transform));
-  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(ctx.outDir / "tileset.json", ctx.tmpDir, formatTileset(nodes, root, transform)));
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(ctx.outDir / "tileset.json", ctx.tmpDir, formatTileset(nodes, root)));
   return writeFileAtomic(ctx.outDir / "index.html", ctx.tmpDir, formatViewerPage(ctx.outDir.filename().string()));
 }
 

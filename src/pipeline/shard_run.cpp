@@ -45,7 +45,9 @@ nlohmann::json shardedRunRecord(const RunContext& ctx, int shardCount) {
             {"--formats", formats},
             {"--glb-compression", glbCompressionName(c.glb)},
             {"--jpeg-quality", c.jpegQuality},
-            {"--fill-holes", c.fillHoles}}}};
+            {"--fill-holes", c.fillHoles},
+            {"--crs", c.geo.crs},
+            {"--vertical-crs", c.geo.verticalCrs}}}};
 }
 
 Status configFromShardedRun(const nlohmann::json& record, const std::string& recordPath, RunConfig* config) {
@@ -64,6 +66,8 @@ Status configFromShardedRun(const nlohmann::json& record, const std::string& rec
     c.stitchOptions.epsilon = o.at("--stitch-epsilon").get<double>();
     c.jpegQuality = o.at("--jpeg-quality").get<int>();
     c.fillHoles = o.at("--fill-holes").get<int>();
+    c.geo.crs = o.at("--crs").get<std::string>();
+    c.geo.verticalCrs = o.at("--vertical-crs").get<std::string>();
     LANDMESH_RETURN_IF_ERROR(parseSimplifyMethod(o.at("--simplify-method").get<std::string>(), &c.simplifyOptions.method));
     LANDMESH_RETURN_IF_ERROR(parseFormats(o.at("--formats").get<std::string>(), &c.formats));
     LANDMESH_RETURN_IF_ERROR(parseGlbCompression(o.at("--glb-compression").get<std::string>(), &c.glb));

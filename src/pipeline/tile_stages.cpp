@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <tuple>
 
 #include "landmesh/cut/cut_to_core.hpp"
 #include "landmesh/fill/fill_small_holes.hpp"
+#include "landmesh/geo/globe_tile.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/io/gltf_writer.hpp"
@@ -41,8 +43,20 @@ Status makeRunContext(const RunConfig& config, RunContext* ctx) {
     LANDMESH_RETURN_IF_ERROR(inspectRaster(config.orthoPath, "--ortho", &ortho));
     ctx->ortho = ortho;
   }
+  // --crs: the DSM's CRS, and the orthophoto's when its file names none.
+  LANDMESH_RETURN_IF_ERROR(checkGeoOptions(config.geo));
+  if (!config.geo.crs.empty()) {
+    LANDMESH_RETURN_IF_ERROR(assignCrs(config.geo.crs, "--crs", &ctx->dsm));
+    if (ctx->ortho && ctx->ortho->crsWkt.empty()) LANDMESH_RETURN_IF_ERROR(assignCrs(config.geo.crs, "--crs", &*ctx->ortho));
+  }
   LANDMESH_RETURN_IF_ERROR(validateInputs(ctx->dsm, ctx->ortho ? &*ctx->ortho : nullptr));
   LANDMESH_RETURN_IF_ERROR(makeTilePlan(ctx->dsm.width, ctx->dsm.height, config.tiling, &ctx->plan));
+  if (config.formats.tiles3d) {
+    Georeference globe;
+    LANDMESH_RETURN_IF_ERROR(resolveGeoreference(ctx->dsm.path, ctx->dsm.crsWkt, config.geo, ctx->dsm.west(),
+                                                 ctx->dsm.south(), ctx->dsm.east(), ctx->dsm.north(), &globe));
+    ctx->globe = std::move(globe);
+  }
   if (config.fillHoles < 0)
     return Status::badInput("--fill-holes: must be >= 0 sampled pixels, got " + std::to_string(config.fillHoles));
   // The fill reads a margin of PX around each window: up to a tile's width
@@ -60,6 +74,14 @@ Status makeRunContext(const RunConfig& config, RunContext* ctx) {
   ctx->preview = PreviewGrid::fit(ctx->frame.widthMetres(), ctx->frame.heightMetres(),
                                   ctx->frame.pixelW * static_cast<double>(config.tiling.sampling));
   return Status::ok();
+}
+
+void noteAssumedHeights(const RunContext& ctx) {
+  if (ctx.globe && ctx.globe->verticalSource == "assumed" && !ctx.config.quiet)
+    std::fprintf(stderr,
+                 "landmesh: note: --dsm %s names no vertical CRS; 3D Tiles take its heights as ellipsoidal (give "
+                 "--vertical-crs EPSG:N if they are not, or --vertical-crs ellipsoidal to confirm)\n",
+                 ctx.dsm.path.c_str());
 }
 
 bool RunContext::streamsByColumns() const {
@@ -250,10 +272,27 @@ std::pair<int, int> levelTextureSize(const RunContext& ctx, const Rect& core) {
   return {w, h};
 }
 
+// With 3D Tiles, the tile's mesh in its own frame on the globe (in
+// `placed`), and where it is in r.globe; nothing otherwise.
+Status placeForTileset(const RunContext& ctx, const TileMesh& mesh, const Rect& core, TileResult& r,
+                       GlobeTile* placed) {
+  if (!ctx.globe) return Status::ok();
+  StageTimer timer(r.seconds.globe);
+  LANDMESH_RETURN_IF_ERROR(placeOnGlobe(mesh, core, ctx.origin[0], ctx.origin[1], *ctx.globe, placed));
+  r.globe.placed = true;
+  r.globe.frameOrigin = placed->frame.origin;
+  r.globe.hasBox = !placed->empty();
+  r.globe.lo = placed->lo;
+  r.globe.hi = placed->hi;
+  r.globe.positionError = r.globe.hasBox ? glbPositionError(placed->lo, placed->hi, ctx.config.glb) : 0.0;
+  return Status::ok();
+}
+
 // Writes the tile's files in ctx's formats (and the texture when `jpeg` is
-// not empty), recording each name and checksum in r.files.
-Status writeTileFiles(const RunContext& ctx, const TileMesh& mesh, const Rect& core, const std::vector<uint8_t>& jpeg,
-                      TileResult& r) {
+// not empty), recording each name and checksum in r.files. The glb is
+// `placed`'s mesh when given (3D Tiles), `mesh` otherwise.
+Status writeTileFiles(const RunContext& ctx, const TileMesh& mesh, const GlobeTile* placed, const Rect& core,
+                      const std::vector<uint8_t>& jpeg, TileResult& r) {
   TileText text;
   text.name = r.key.name();
   text.origin[0] = ctx.origin[0];
@@ -276,8 +315,11 @@ Status writeTileFiles(const RunContext& ctx, const TileMesh& mesh, const Rect& c
     if (st.isOk()) st = put(text.name + ".obj", formatObj(mesh, uv, text));
   }
   if (st.isOk() && ctx.config.formats.vrml) st = put(text.name + ".wrl", formatVrmlTile(mesh, uv, text));
-  if (st.isOk() && ctx.config.formats.glb)
-    st = put(text.name + ".glb", formatGlb(mesh, uv, jpeg.empty() ? nullptr : &jpeg, text, ctx.config.glb));
+  if (st.isOk() && ctx.config.formats.glb) {
+    text.tileFrame = placed != nullptr;
+    st = put(text.name + ".glb",
+             formatGlb(placed ? placed->mesh : mesh, uv, jpeg.empty() ? nullptr : &jpeg, text, ctx.config.glb));
+  }
   return st;
 }
 
@@ -315,8 +357,10 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job, L
     if (st.isOk() && writeFiles) st = encodeJpeg(rgb.data(), tw, th, ctx.config.jpegQuality, &jpeg);
   }
   if (writeFiles) {
+    GlobeTile placed;
+    if (st.isOk()) st = placeForTileset(ctx, mesh, core, r, &placed);
     StageTimer timer(r.seconds.write);
-    if (st.isOk()) st = writeTileFiles(ctx, mesh, core, jpeg, r);
+    if (st.isOk()) st = writeTileFiles(ctx, mesh, ctx.globe ? &placed : nullptr, core, jpeg, r);
     // This tile's patch of preview.png, kept for the end of the run (and a resume).
     if (st.isOk() && ctx.level == 0) {
       const std::vector<Uv> uv = rgb.empty() ? std::vector<Uv>() : projectTextureCoordinates(mesh, core);
@@ -379,8 +423,10 @@ ResultPtr lodStage(const RunContext& ctx, const LodJob& job, LodChild* next) {
     st = encodeJpeg(parent.rgb.data(), spec.textureW, spec.textureH, ctx.config.jpegQuality, &jpeg);
   }
   {
+    GlobeTile placed;
+    if (st.isOk()) st = placeForTileset(ctx, parent.mesh, core, r, &placed);
     StageTimer timer(r.seconds.write);
-    if (st.isOk()) st = writeTileFiles(ctx, parent.mesh, core, jpeg, r);
+    if (st.isOk()) st = writeTileFiles(ctx, parent.mesh, ctx.globe ? &placed : nullptr, core, jpeg, r);
   }
   if (!st.isOk()) r.status = st.withContext("3D Tiles parent lod" + std::to_string(ctx.level) + "/" + k.name());
   if (next) {

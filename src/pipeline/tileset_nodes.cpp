@@ -1,20 +1,24 @@
 #include "tileset_nodes.hpp"
 
+#include "landmesh/geo/local_frame.hpp"
+
 #include <algorithm>
-#include <limits>
 #include <string>
 
 namespace landmesh {
 namespace {
 
-// Tile k of level L, before its children are added.
-TilesetNode levelNode(const RunContext& lc, std::size_t L, TileKey k, const TileResult& r) {
+// Tile k of level L, before its children are added: in its own frame on
+// the globe, where its writer put it (TileResult::globe).
+TilesetNode levelNode(std::size_t L, TileKey k, const TileResult& r) {
   TilesetNode n;
   const bool hasContent = r.trianglesOut > 0;
   if (hasContent) n.uri = "tiles/" + (L == 0 ? std::string() : "lod" + std::to_string(L) + "/") + k.name() + ".glb";
-  n.ground = lc.coreGround(k);
-  n.zmin = hasContent ? r.zmin : std::numeric_limits<double>::infinity();
-  n.zmax = hasContent ? r.zmax : -std::numeric_limits<double>::infinity();
+  n.frame = eastNorthUpAt(r.globe.frameOrigin);
+  n.hasContentBox = hasContent && r.globe.hasBox;
+  n.lo = r.globe.lo;
+  n.hi = r.globe.hi;
+  n.positionError = r.globe.positionError;
   n.geometricError = L == 0 || !hasContent ? 0.0 : r.error.max;
   return n;
 }
@@ -32,8 +36,6 @@ void addChildren(const RunContext& childCtx, const std::vector<int>& childNode, 
       const TilesetNode& cn = nodes[static_cast<std::size_t>(child)];
       // A parent is never more exact than what it replaces.
       n->geometricError = std::max(n->geometricError, cn.geometricError);
-      n->zmin = std::min(n->zmin, cn.zmin);
-      n->zmax = std::max(n->zmax, cn.zmax);
     }
 }
 
@@ -51,10 +53,12 @@ Status tilesetNodes(const std::vector<const RunContext*>& levelCtx, const std::v
       const TileResult& r = levels[L][i];
       if (!r.status.isOk() || r.files.empty()) continue;
       const TileKey k = lc.plan.keyOf(static_cast<int64_t>(i));
-      TilesetNode n = levelNode(lc, L, k, r);
+      if (!r.globe.placed)
+        return Status::runtime("tileset.json: tile " + k.name() + " of level " + std::to_string(L) +
+                               " has no place on the globe");
+      TilesetNode n = levelNode(L, k, r);
       if (L > 0) addChildren(*levelCtx[L - 1], nodeOf[L - 1], k, *nodes, &n);
       if (r.trianglesOut <= 0 && n.children.empty() && !rootLevel) continue;
-      if (!(n.zmin <= n.zmax)) n.zmin = n.zmax = 0;  // an empty root
       nodeOf[L][i] = static_cast<int>(nodes->size());
       nodes->push_back(std::move(n));
     }

@@ -284,6 +284,19 @@ Status inspectRaster(const std::string& path, const std::string& option, RasterI
   return Status::ok();
 }
 
+Status assignCrs(const std::string& userCrs, const std::string& option, RasterInfo* r) {
+  registerGdalOnce();
+  OGRSpatialReference srs;
+  if (srs.SetFromUserInput(userCrs.c_str()) != OGRERR_NONE)
+    return Status::badInput(option + " " + userCrs + ": not a CRS GDAL knows (e.g. EPSG:2154, or EPSG:32632+5773)");
+  char* wkt = nullptr;
+  srs.exportToWkt(&wkt);
+  r->crsWkt = wkt ? wkt : "";
+  CPLFree(wkt);
+  r->crsName = crsDisplayName(srs);
+  return Status::ok();
+}
+
 Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho) {
   auto checkGeo = [](const RasterInfo& r, const std::string& option) -> Status {
     const auto& gt = r.geotransform;
@@ -348,52 +361,6 @@ int64_t configureBlockCache() {
   const int64_t bytes = int64_t{64} << 20;
   GDALSetCacheMax64(bytes);
   return bytes;
-}
-
-Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m) {
-  *m = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  if (dsm.crsWkt.empty()) return Status::ok();
-  OGRSpatialReference src, geo;
-  src.importFromWkt(dsm.crsWkt.c_str());
-  src.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  geo.importFromEPSG(4326);
-  geo.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-  std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&src, &geo));
-  if (!ct) return Status::runtime("--dsm " + dsm.path + ": no transformation from its CRS to WGS 84: " + gdalMessage());
-  // ECEF (WGS 84, height 0) of a raster-frame point.
-  auto ecef = [&](double x, double y, double out[3]) {
-    double lon = dsm.west() + x, lat = dsm.south() + y;
-    if (!ct->Transform(1, &lon, &lat)) return false;
-    const double kA = 6378137.0, kE2 = 6.69437999014e-3;
-    const double phi = lat * M_PI / 180.0, lam = lon * M_PI / 180.0;
-    const double n = kA / std::sqrt(1 - kE2 * std::sin(phi) * std::sin(phi));
-    out[0] = n * std::cos(phi) * std::cos(lam);
-    out[1] = n * std::cos(phi) * std::sin(lam);
-    out[2] = n * (1 - kE2) * std::sin(phi);
-    return true;
-  };
-  // The affine map that best matches the projection at the centre: its
-  // columns are the ECEF images of one grid metre east and north (central
-  // differences over 100 m: meridian convergence and scale factor included)
-  // and the ellipsoid's unit normal for heights.
-  const double cx = (dsm.east() - dsm.west()) / 2, cy = (dsm.north() - dsm.south()) / 2, d = 50.0;
-  double p0[3], pe[3], pw[3], pn[3], ps[3];
-  if (!ecef(cx, cy, p0) || !ecef(cx + d, cy, pe) || !ecef(cx - d, cy, pw) || !ecef(cx, cy + d, pn) ||
-      !ecef(cx, cy - d, ps))
-    return Status::runtime("--dsm " + dsm.path + ": cannot transform its centre to longitude/latitude: " + gdalMessage());
-  double ex[3], ny[3], up[3];
-  for (int k = 0; k < 3; ++k) ex[k] = (pe[k] - pw[k]) / (2 * d), ny[k] = (pn[k] - ps[k]) / (2 * d);
-  // Ellipsoid normal at p0 from its geodetic latitude/longitude.
-  {
-    double lon = dsm.west() + cx, lat = dsm.south() + cy;
-    ct->Transform(1, &lon, &lat);
-    const double phi = lat * M_PI / 180.0, lam = lon * M_PI / 180.0;
-    up[0] = std::cos(phi) * std::cos(lam), up[1] = std::cos(phi) * std::sin(lam), up[2] = std::sin(phi);
-  }
-  // ECEF = p0 + ex (x - cx) + ny (y - cy) + up z
-  const double t[3] = {p0[0] - ex[0] * cx - ny[0] * cy, p0[1] - ex[1] * cx - ny[1] * cy, p0[2] - ex[2] * cx - ny[2] * cy};
-  *m = {ex[0], ex[1], ex[2], 0, ny[0], ny[1], ny[2], 0, up[0], up[1], up[2], 0, t[0], t[1], t[2], 1};
-  return Status::ok();
 }
 
 RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling) {

@@ -267,7 +267,7 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   expectKeys(report,
              {"version", "command", "inputs", "options", "plan", "origin", "crs", "tiles", "triangles_in",
               "triangles_out", "reduction", "max_error", "rmse", "holes", "seconds", "peak_rss_mb", "tile_list",
-              "lod_levels"},
+              "lod_levels", "georeference"},
              "report");
   EXPECT_EQ(report["version"], LANDMESH_VERSION);
   EXPECT_NE(report["command"].get<std::string>().find(" run "), std::string::npos) << report["command"];
@@ -290,8 +290,19 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   // options, as given and as defaulted.
   expectKeys(report["options"],
              {"tile_size", "overlap", "sampling", "max_error", "ratio", "simplify_method", "formats", "threads",
-              "jpeg_quality"},
+              "jpeg_quality", "crs", "vertical_crs"},
              "options");
+  EXPECT_TRUE(report["options"]["crs"].is_null());
+  EXPECT_TRUE(report["options"]["vertical_crs"].is_null());
+
+  // georeference: the town's CRS names no vertical datum, so its heights are
+  // taken as ellipsoidal, and it says so.
+  expectKeys(report["georeference"],
+             {"horizontal_crs", "vertical_crs", "vertical_crs_from", "to", "operation", "operation_accuracy_m", "grids"},
+             "georeference");
+  EXPECT_EQ(report["georeference"]["horizontal_crs"].get<std::string>().rfind("EPSG:" + std::to_string(o.epsg), 0), 0u);
+  EXPECT_EQ(report["georeference"]["vertical_crs"], "ellipsoidal");
+  EXPECT_EQ(report["georeference"]["vertical_crs_from"], "assumed");
   EXPECT_EQ(report["options"]["tile_size"], 128);
   EXPECT_EQ(report["options"]["simplify_method"], "qem");
   EXPECT_DOUBLE_EQ(report["options"]["max_error"].get<double>(), 0.5);
@@ -359,8 +370,10 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   expectKeys(report["seconds"], {"total", "per_stage_thread_seconds"}, "seconds");
   EXPECT_GT(report["seconds"]["total"].get<double>(), 0.0);
   expectKeys(report["seconds"]["per_stage_thread_seconds"],
-             {"read", "mesh", "simplify", "cut", "stitch", "texture", "write"}, "seconds.per_stage_thread_seconds");
+             {"read", "mesh", "simplify", "cut", "stitch", "texture", "write", "globe"},
+             "seconds.per_stage_thread_seconds");
   EXPECT_GT(report["seconds"]["per_stage_thread_seconds"]["simplify"].get<double>(), 0.0);
+  EXPECT_GT(report["seconds"]["per_stage_thread_seconds"]["globe"].get<double>(), 0.0);
   EXPECT_GT(report["peak_rss_mb"].get<double>(), 1.0);
 
   // lod_levels: level 1 has 2 x 1 tiles over the 3 x 2 leaves, level 2 is the root.

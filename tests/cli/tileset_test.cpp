@@ -1,5 +1,6 @@
 // 3D Tiles output: a quadtree up to one root, georeferenced at the DSM's
-// real place, bounding volumes that contain their content.
+// real place, bounding volumes that contain their content. (Placement to
+// the centimetre over 100 km: globe_placement_test.cpp.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "glb_mesh.hpp"
+#include "tileset_walk.hpp"
 #include "test_support.hpp"
 
 namespace landmesh {
@@ -31,8 +33,8 @@ TEST(Tileset, BresseTilesetIsAGeoreferencedQuadtree) {
   const json t = json::parse(test::readText(out / "tileset.json"));
   EXPECT_EQ(t["asset"]["version"], "1.1");
   const json& root = t["root"];
-  // Root transform: east-north-up at the raster's centre, on the ellipsoid
-  // near Bresse (Lambert-93 x ~ 870 km, y ~ 6617 km: about 5.3 E, 46.6 N).
+  // Root transform: east-north-up at the root tile's centre, near Bresse
+  // (Lambert-93 x ~ 870 km, y ~ 6617 km: about 5.3 E, 46.6 N).
   const json& m = root["transform"];
   ASSERT_EQ(m.size(), 16u);
   const double x = m[12], y = m[13], z = m[14];
@@ -55,17 +57,11 @@ TEST(Tileset, BresseTilesetIsAGeoreferencedQuadtree) {
     if (!n.contains("children")) {
       ++leaves;
       EXPECT_EQ(n["geometricError"].get<double>(), 0.0);
-      // Every vertex of the leaf (its OBJ twin) lies inside the box.
-      const std::string obj = test::readText(out / (uri.substr(0, uri.size() - 4) + ".obj"));
-      std::stringstream in(obj);
-      for (std::string line; std::getline(in, line);) {
-        if (line.rfind("v ", 0) != 0) continue;
-        double vx, vy, vz;
-        std::sscanf(line.c_str(), "v %lf %lf %lf", &vx, &vy, &vz);
-        EXPECT_LE(std::abs(vx - box[0].get<double>()), box[3].get<double>() + 1e-6) << uri;
-        EXPECT_LE(std::abs(vy - box[1].get<double>()), box[7].get<double>() + 1e-6) << uri;
-        EXPECT_LE(std::abs(vz - box[2].get<double>()), box[11].get<double>() + 1e-6) << uri;
-      }
+      // Every vertex of the leaf lies inside the box (both in the tile's frame).
+      test::GlbMesh glb;
+      EXPECT_TRUE(test::readGlbMesh(test::readText(out / uri), &glb)) << uri;
+      EXPECT_FALSE(glb.positions.empty()) << uri;
+      for (const auto& p : glb.positions) EXPECT_LE(test::boxOvershoot(n, test::zUp(p)), 0.0) << uri;
       return;
     }
     EXPECT_LE(n["children"].size(), 4u);
@@ -126,14 +122,15 @@ void expectWatertightParentLevels(const std::string& dsm, const std::string& ort
                              " --dsm " + dsm + " --ortho " + ortho + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const json t = json::parse(test::readText(out / "tileset.json"));
-  // Boxes by content uri.
-  std::map<std::string, json> boxes;
-  std::function<void(const json&)> walk = [&](const json& n) {
-    boxes[n["content"]["uri"]] = n["boundingVolume"]["box"];
-    if (n.contains("children"))
-      for (const json& c : n["children"]) walk(c);
-  };
-  walk(t["root"]);
+  const json report = json::parse(test::readText(out / "report.json"));
+  const double x0 = report["origin"][0], y0 = report["origin"][1];
+  // Each tile by content uri; its glb positions go to ECEF through the
+  // tileset's transforms, then to the raster frame through PROJ (the DSM
+  // names no vertical CRS: heights ellipsoidal), where the seams are lines.
+  std::map<std::string, test::TilesetTile> tiles;
+  for (const test::TilesetTile& tile : test::walkTileset(t)) tiles[tile.uri] = tile;
+  const test::ProjToEcef proj("EPSG:2154");
+  ASSERT_TRUE(proj.ok());
   for (int level = 1; level <= 3; ++level) {
     struct Edge {
       std::array<double, 3> a, b;
@@ -146,8 +143,14 @@ void expectWatertightParentLevels(const std::string& dsm, const std::string& ort
       const std::string uri = "tiles/lod" + std::to_string(level) + "/" + e.path().filename().string();
       test::GlbMesh m;
       ASSERT_TRUE(test::readGlbMesh(test::readText(e.path()), &m)) << uri;
-      ASSERT_TRUE(boxes.count(uri)) << uri;
-      const json& box = boxes[uri];
+      ASSERT_TRUE(tiles.count(uri)) << uri;
+      const test::TilesetTile& placed = tiles[uri];
+      for (const auto& g : m.positions) EXPECT_LE(test::boxOvershoot(*placed.node, test::zUp(g)), 0.0) << uri;
+      // The raster frame, y-up as before: (E - x0, height, -(N - y0)).
+      for (auto& g : m.positions) {
+        const auto enh = proj.inverse(test::transformPoint(placed.toEcef, test::zUp(g)));
+        g = {enh[0] - x0, enh[2], -(enh[1] - y0)};
+      }
       std::map<std::pair<uint32_t, uint32_t>, int> directed;
       for (const auto& tri : m.triangles) {
         const auto &p = m.positions[tri[0]], &q = m.positions[tri[1]], &s = m.positions[tri[2]];
@@ -155,11 +158,6 @@ void expectWatertightParentLevels(const std::string& dsm, const std::string& ort
         const double area2 = (q[0] - p[0]) * (-(s[2] - p[2])) - (-(q[2] - p[2])) * (s[0] - p[0]);
         EXPECT_GT(area2, 0.0) << uri;
         for (int k = 0; k < 3; ++k) directed[{tri[k], tri[(k + 1) % 3]}]++;
-      }
-      for (const auto& g : m.positions) {
-        const double v[3] = {g[0], -g[2], g[1]};  // y-up glb -> the box's frame (E, N, height)
-        for (int a = 0; a < 3; ++a)
-          EXPECT_LE(std::abs(v[a] - box[a].get<double>()), box[3 + 4 * a].get<double>() + 1e-3) << uri;
       }
       for (const auto& [ab, n] : directed)
         if (!directed.count({ab.second, ab.first})) border.push_back({m.positions[ab.first], m.positions[ab.second], tile});

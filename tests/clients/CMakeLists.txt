@@ -46,7 +46,8 @@ function(landmesh_client_checks name)
     endif()
   endif()
   add_test(NAME clients.${name}.tileset
-           COMMAND ${LANDMESH_BASH} ${_here}/check_outputs.sh --no-install --client tileset ${_tileset_opts} ${_outputs}/${name})
+           COMMAND ${LANDMESH_BASH} ${_here}/check_outputs.sh --no-install --client tileset ${_tileset_opts}
+                   ${_outputs}/${name}-3dtiles)
   set_tests_properties(clients.${name}.tileset PROPERTIES LABELS clients SKIP_RETURN_CODE 77 TIMEOUT 600
                        FIXTURES_REQUIRED "landmesh_clients;landmesh_run_${name}")
 endfunction()

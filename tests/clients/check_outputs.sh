@@ -2,7 +2,8 @@
 # Opens a landmesh output folder with real third-party clients.
 # Usage: check_outputs.sh [--no-install] [--client gltf|glb-vs-vrml|vrml|view3dscene|assimp|tileset|all]
 #                         [--dsm DSM.tif] [--textured] OUTDIR
-#   gltf         Khronos glTF-Validator on every tiles/*.glb and variants/*.glb
+#   gltf         Khronos glTF-Validator on every tiles/*.glb and variants/*.glb,
+#                and the tileset's glb files in OUTDIR-3dtiles when present
 #                (meshopt ones also decoded and validated again)
 #   glb-vs-vrml  each glb (glTF-Transform) agrees with its tile's wrl (three.js):
 #                positions within 1 mm, v flipped, all triangles facing up
@@ -15,10 +16,12 @@
 #                ValidateDataStructure step: no error or warning, faces,
 #                textures present
 #   tileset      Chromium (SwiftShader WebGL) + three.js + 3DTilesRendererJS on
-#                tileset.json and index.html (tileset_check.mjs: containment,
-#                textures, non-blank views, LOD switch far -> near, with --dsm the
-#                geographic place via gdaltransform; screenshots kept in
-#                OUTDIR/.landmesh/clients/); --textured: every tile textured
+#                tileset.json and index.html of OUTDIR (or of OUTDIR-3dtiles,
+#                where make_outputs.sh writes it) (tileset_check.mjs:
+#                containment, textures, non-blank views, LOD switch far -> near,
+#                with --dsm every tile's geographic place via gdaltransform;
+#                screenshots kept in OUTDIR/.landmesh/clients/); --textured:
+#                every tile textured
 # The clients are installed first by install_clients.sh (fast when present)
 # into $LANDMESH_CLIENTS (default /tmp/landmesh-clients); with --no-install
 # (CTest, where the clients.install fixture did it) they must be there.
@@ -56,7 +59,8 @@ rc=0
 fail() { echo "  PROBLEM: $*"; rc=1; }
 
 check_gltf() {
-  local glbs=("$out"/tiles/*.glb) variants=("$out"/variants/*.glb)
+  # (The tileset's glb files, beside the run in OUTDIR-3dtiles, too.)
+  local glbs=("$out"/tiles/*.glb "$out"-3dtiles/tiles/*.glb "$out"-3dtiles/tiles/lod*/*.glb) variants=("$out"/variants/*.glb)
   [ ${#glbs[@]} -gt 0 ] || { fail "no tiles/*.glb in $out (run with --formats ...,glb)"; return; }
   echo "== glTF-Validator: ${#glbs[@]} glb tiles, ${#variants[@]} variants"
   (cd "$dest" && node gltf_check.mjs "${glbs[@]}" "${variants[@]}") || rc=1
@@ -147,9 +151,11 @@ check_assimp() {
 }
 
 check_tileset() {
-  [ -f "$out/tileset.json" ] || { fail "no tileset.json in $out (run with --formats ...,3dtiles)"; return; }
-  echo "== Chromium + three.js + 3DTilesRendererJS: $out/tileset.json, index.html"
-  (cd "$dest" && timeout 400 node tileset_check.mjs "${tileset_opts[@]}" "$out") || rc=1
+  local dir=$out
+  [ -f "$dir/tileset.json" ] || [ ! -f "$out-3dtiles/tileset.json" ] || dir=$out-3dtiles
+  [ -f "$dir/tileset.json" ] || { fail "no tileset.json in $out (run with --formats ...,3dtiles)"; return; }
+  echo "== Chromium + three.js + 3DTilesRendererJS: $dir/tileset.json, index.html"
+  (cd "$dest" && timeout 400 node tileset_check.mjs "${tileset_opts[@]}" "$dir") || rc=1
 }
 
 case "$client" in

@@ -3,7 +3,10 @@
 # Usage: make_outputs.sh [--variants TOOL] LANDMESH OUTDIR synth WIDTH HEIGHT [RUN OPTIONS...]
 #        make_outputs.sh [--variants TOOL] LANDMESH OUTDIR data DSM [ORTHO|-] [RUN OPTIONS...]
 # `synth` first writes a synthetic town (landmesh synth) into OUTDIR-input.
-# Runs `landmesh run --formats vrml,obj,glb,3dtiles` into OUTDIR (removed first).
+# Runs `landmesh run --formats vrml,obj,glb` into OUTDIR and `--formats
+# obj,3dtiles` into OUTDIR-3dtiles (both removed first): the glb files of a
+# tileset are each in their tile's frame on the globe, the others in the
+# raster frame of the wrl and obj beside them.
 # --variants TOOL: then TOOL OUTDIR writes OUTDIR/variants/*.glb (quantized,
 # meshopt: landmesh_glb_variants).
 # Exit status: landmesh's (0 done), 2 on bad usage.
@@ -13,7 +16,7 @@ if [ "${1:-}" = --variants ]; then variants=$2; shift 2; fi
 [ $# -ge 4 ] || { echo "usage: make_outputs.sh LANDMESH OUTDIR synth W H | data DSM [ORTHO|-] [RUN OPTIONS...]" >&2; exit 2; }
 bin=$1 out=$2 kind=$3
 shift 3
-rm -rf "$out" "$out-input"
+rm -rf "$out" "$out-input" "$out-3dtiles"
 mkdir -p "$(dirname "$out")"
 case "$kind" in
   synth)
@@ -26,6 +29,7 @@ case "$kind" in
   *) echo "make_outputs: unknown kind '$kind'" >&2; exit 2 ;;
 esac
 t0=$(date +%s.%N)
-"$bin" run --quiet "${inputs[@]}" --out "$out" --formats vrml,obj,glb,3dtiles "$@"
-echo "make_outputs: $out ($(ls "$out/tiles" | wc -l) files in tiles/, $(echo "$(date +%s.%N) - $t0" | bc) s)"
+"$bin" run --quiet "${inputs[@]}" --out "$out" --formats vrml,obj,glb "$@"
+"$bin" run --quiet "${inputs[@]}" --out "$out-3dtiles" --formats obj,3dtiles "$@"
+echo "make_outputs: $out ($(ls "$out/tiles" | wc -l) files in tiles/) and $out-3dtiles, $(echo "$(date +%s.%N) - $t0" | bc) s"
 [ -z "$variants" ] || "$variants" "$out"

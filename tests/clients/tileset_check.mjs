@@ -23,12 +23,12 @@
 //  - the LOD switch: a far view (whole tileset framed) must show only parent
 //    tiles (tiles/lodL/R_C.glb), a near view (camera close above the ground
 //    at the centre) must show leaf tiles (tiles/R_C.glb)
-//  - with --dsm: the root transform does not put the tileset at its place:
-//    the DSM's centre (raster frame) through the root transform -> ECEF ->
-//    longitude/latitude must match gdaltransform -t_srs EPSG:4326 of the
-//    DSM's centre pixel within 1e-7 degrees and 1 mm of height; the
-//    transform's translation (the raster frame origin, the DSM's south-west
-//    corner on the east-north-up plane) within 0.05 m + 0.5% of its distance
+//  - with --dsm: a tile not at its place: every leaf's vertices (glb
+//    positions through the chain of transforms from the root, 3D Tiles'
+//    rule, to ECEF -> longitude, latitude, ellipsoidal height) must match
+//    gdaltransform -t_srs EPSG:4979 (through PROJ, the DSM's vertical datum
+//    applied) of the same vertex of the tile's OBJ twin (the run must write
+//    obj too) within 1 cm horizontally and 1 cm in height
 //  - index.html (when present): with its import map pointed at the local
 //    three / 3d-tiles-renderer (which must be the versions it pins), it
 //    loads without errors, places the tileset and renders non-blank
@@ -66,12 +66,23 @@ let tileset;
 try { tileset = JSON.parse(fs.readFileSync(path.join(out, 'tileset.json'), 'utf8')); }
 catch (e) { console.log(`tileset_check: FAIL cannot read ${out}/tileset.json: ${e.message}`); process.exit(1); }
 if (tileset.asset?.version !== '1.1') problem(`asset.version ${tileset.asset?.version}, expected 1.1`);
-const contents = []; // {uri, box, leaf, depth}
-(function walk(t, depth) {
-  if (t.content?.uri) contents.push({ uri: t.content.uri, box: t.boundingVolume?.box, leaf: !t.children?.length, depth });
+// Column-major 4 x 4 (3D Tiles' order).
+const IDENTITY = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+const mul = (a, b) => { const c = new Array(16).fill(0);
+  for (let col = 0; col < 4; col++) for (let row = 0; row < 4; row++) for (let k = 0; k < 4; k++) c[4 * col + row] += a[4 * k + row] * b[4 * col + k];
+  return c; };
+const apply = (m, [x, y, z]) => [m[0] * x + m[4] * y + m[8] * z + m[12], m[1] * x + m[5] * y + m[9] * z + m[13], m[2] * x + m[6] * y + m[10] * z + m[14]];
+// Each content with its box (in its tile's frame), the map from that frame to
+// the root's (toRoot) and to ECEF (toEcef): the product of the transforms
+// from the root down, as 3D Tiles composes them.
+const contents = []; // {uri, box, leaf, depth, toRoot, toEcef}
+(function walk(t, depth, toRoot, toEcef) {
+  const own = t.transform || IDENTITY;
+  const r = depth === 0 ? IDENTITY : mul(toRoot, own), e = mul(toEcef, own);
+  if (t.content?.uri) contents.push({ uri: t.content.uri, box: t.boundingVolume?.box, leaf: !t.children?.length, depth, toRoot: r, toEcef: e });
   if (!t.boundingVolume?.box) problem(`a tile at depth ${depth} (${t.content?.uri ?? 'no content'}) has no box`);
-  for (const c of t.children || []) walk(c, depth + 1);
-})(tileset.root, 0);
+  for (const c of t.children || []) walk(c, depth + 1, r, e);
+})(tileset.root, 0, IDENTITY, IDENTITY);
 for (const c of contents) if (!fs.existsSync(path.join(out, c.uri))) problem(`content ${c.uri} does not exist`);
 const leafRe = /^tiles\/[0-9]+_[0-9]+\.glb$/, parentRe = /^tiles\/lod[0-9]+\/[0-9]+_[0-9]+\.glb$/;
 for (const c of contents) if (!(c.leaf ? leafRe : parentRe).test(c.uri)) problem(`${c.leaf ? 'leaf' : 'parent'} tile named ${c.uri}`);
@@ -90,38 +101,55 @@ function ecefToGeo([x, y, z]) {
   }
   return { lon: lon * 180 / Math.PI, lat: lat * 180 / Math.PI, h, b };
 }
-const T = tileset.root.transform;
-const apply = (m, [x, y, z]) => [m[0] * x + m[4] * y + m[8] * z + m[12], m[1] * x + m[5] * y + m[9] * z + m[13], m[2] * x + m[6] * y + m[10] * z + m[14]];
+// A plain glb's positions (float32 + node translation), glTF y-up.
+function glbPositions(file) {
+  const b = fs.readFileSync(file);
+  const jsonLength = b.readUInt32LE(12), doc = JSON.parse(b.subarray(20, 20 + jsonLength).toString('utf8'));
+  const node = doc.nodes[0];
+  if (node.mesh === undefined) return [];
+  const acc = doc.accessors[doc.meshes[0].primitives[0].attributes.POSITION];
+  if (acc.componentType !== 5126) throw new Error(`${file}: positions are not float32 (a compressed run?)`);
+  const view = doc.bufferViews[acc.bufferView], stride = view.byteStride || 12;
+  const at = 20 + jsonLength + 8 + (view.byteOffset || 0) + (acc.byteOffset || 0), t = node.translation || [0, 0, 0];
+  const out = [];
+  for (let i = 0; i < acc.count; i++) out.push([0, 1, 2].map((k) => t[k] + b.readFloatLE(at + i * stride + 4 * k)));
+  return out;
+}
+const objVertices = (file) => fs.readFileSync(file, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(/\s+/).slice(1, 4).map(Number));
 if (opt.dsm) {
   try {
     const info = JSON.parse(execFileSync('gdalinfo', ['-json', opt.dsm], { encoding: 'utf8', maxBuffer: 64 << 20 }));
-    const [w, h] = info.size, gt = info.geoTransform;
-    const wm = w * Math.abs(gt[1]), hm = h * Math.abs(gt[5]);
-    const gdal = (px, py) => execFileSync('gdaltransform', ['-t_srs', 'EPSG:4326', opt.dsm], { input: `${px} ${py}\n`, encoding: 'utf8' })
-      .trim().split(/\s+/).map(Number); // lon lat z (GIS order)
-    if (!Array.isArray(T) || T.length !== 16) problem('the root has no 16-number transform (tileset not geo-referenced)');
-    else {
-      const mPerDeg = 111320;
-      const c = ecefToGeo(apply(T, [wm / 2, hm / 2, 0])), [clon, clat] = gdal(w / 2, h / 2);
-      const dc = Math.hypot((c.lon - clon) * mPerDeg * Math.cos(clat * Math.PI / 180), (c.lat - clat) * mPerDeg);
-      note(`place: DSM centre via root transform lon ${c.lon.toFixed(8)} lat ${c.lat.toFixed(8)} h ${c.h.toFixed(4)}; ` +
-           `gdaltransform lon ${clon.toFixed(8)} lat ${clat.toFixed(8)} (${dc.toFixed(4)} m apart)`);
-      if (!(Math.abs(c.lon - clon) < 1e-7 && Math.abs(c.lat - clat) < 1e-7)) problem(`the DSM centre lands ${dc.toFixed(3)} m from its place (lon ${c.lon} lat ${c.lat}, gdaltransform ${clon} ${clat})`);
-      if (!(Math.abs(c.h) < 1e-3)) problem(`the DSM centre at height 0 lands at ellipsoid height ${c.h} m`);
-      const o = ecefToGeo([T[12], T[13], T[14]]), [olon, olat] = gdal(0, h);
-      const d0 = Math.hypot((o.lon - olon) * mPerDeg * Math.cos(olat * Math.PI / 180), (o.lat - olat) * mPerDeg);
-      const tol = 0.05 + 0.005 * Math.hypot(wm, hm) / 2;
-      note(`place: translation (raster origin) lon ${o.lon.toFixed(8)} lat ${o.lat.toFixed(8)} h ${o.h.toFixed(3)}; ` +
-           `gdaltransform of the south-west corner lon ${olon.toFixed(8)} lat ${olat.toFixed(8)}: ${d0.toFixed(3)} m apart (allowed ${tol.toFixed(3)})`);
-      if (!(d0 <= tol)) {
-        // Bearing of centre -> south-west corner, via the transform and via gdaltransform: a turn is the
-        // projection's meridian convergence left out of the east-north-up frame.
-        const bearing = (lon, lat) => Math.atan2((lon - clon) * Math.cos(clat * Math.PI / 180), lat - clat) * 180 / Math.PI;
-        const turn = bearing(o.lon, o.lat) - bearing(olon, olat);
-        problem(`the root translation is ${d0.toFixed(3)} m from the DSM's south-west corner (allowed ${tol.toFixed(3)} m): ` +
-                `the raster frame is turned ${turn.toFixed(3)} degrees from its place about the centre (grid north is not true north?)`);
-      }
+    const gt = info.geoTransform;
+    const report = JSON.parse(fs.readFileSync(path.join(out, 'report.json'), 'utf8'));
+    const [x0, y0] = report.origin;
+    // Up to 64 vertices of every leaf: through the tileset's transforms, and through gdaltransform.
+    const samples = [];
+    for (const c of contents.filter((c) => c.leaf)) {
+      const obj = path.join(out, c.uri.replace(/\.glb$/, '.obj'));
+      if (!fs.existsSync(obj)) { problem(`place check: ${c.uri} has no OBJ twin (run with --formats obj,3dtiles)`); continue; }
+      const g = glbPositions(path.join(out, c.uri)), v = objVertices(obj);
+      if (g.length !== v.length) { problem(`place check: ${c.uri} has ${g.length} vertices, its OBJ ${v.length}`); continue; }
+      const step = Math.max(1, Math.floor(g.length / 64));
+      for (let i = 0; i < g.length; i += step) samples.push({ uri: c.uri, ecef: apply(c.toEcef, [g[i][0], -g[i][2], g[i][1]]), v: v[i] });
     }
+    // gdaltransform reads pixel coordinates of the DSM: E = gt0 + px gt1, N = gt3 + py gt5.
+    const input = samples.map(({ v }) => `${(x0 + v[0] - gt[0]) / gt[1]} ${(y0 + v[1] - gt[3]) / gt[5]} ${v[2]}`).join('\n') + '\n';
+    const truth = execFileSync('gdaltransform', ['-t_srs', 'EPSG:4979', opt.dsm], { input, encoding: 'utf8', maxBuffer: 64 << 20 })
+      .trim().split('\n').map((l) => l.trim().split(/\s+/).map(Number)); // lon lat h (GIS order)
+    let worstH = 0, worstV = 0, worstAt = '';
+    samples.forEach((s, i) => {
+      const p = ecefToGeo(s.ecef), [lon, lat, h] = truth[i];
+      const dh = Math.hypot((p.lon - lon) * Math.PI / 180 * 6378137 * Math.cos(lat * Math.PI / 180), (p.lat - lat) * Math.PI / 180 * 6378137);
+      if (dh > worstH) { worstH = dh; worstAt = `${s.uri} lon ${p.lon.toFixed(8)} lat ${p.lat.toFixed(8)} (gdaltransform ${lon.toFixed(8)} ${lat.toFixed(8)})`; }
+      worstV = Math.max(worstV, Math.abs(p.h - h));
+    });
+    const c0 = samples.length ? ecefToGeo(samples[0].ecef) : null;
+    note(`place: ${samples.length} vertices of ${contents.filter((c) => c.leaf).length} leaves against gdaltransform -t_srs EPSG:4979: ` +
+         `worst ${worstH.toFixed(4)} m horizontally, ${worstV.toFixed(4)} m in height` +
+         (c0 ? `; e.g. lon ${c0.lon.toFixed(7)} lat ${c0.lat.toFixed(7)} h ${c0.h.toFixed(3)} (datum ${report.georeference?.vertical_crs})` : ''));
+    if (!samples.length) problem('place check: no vertex to check');
+    if (!(worstH <= 0.01)) problem(`place: a vertex lands ${worstH.toFixed(3)} m from its place: ${worstAt}`);
+    if (!(worstV <= 0.01)) problem(`place: a vertex lands ${worstV.toFixed(3)} m above or below its ellipsoidal height`);
   } catch (e) { problem(`place check: ${e.message.split('\n')[0]}`); }
 }
 
@@ -186,7 +214,7 @@ async function pageSetup({ W, H, contents }) {
   console.error = (...a) => { S.errors.push(text(a)); oe(...a); };
   const frame = () => new Promise((r) => requestAnimationFrame(r));
 
-  // Every tile's content, in the raster frame (glTF y-up -> 3D Tiles z-up: (x, y, z) -> (x, -z, y)), against its box.
+  // Every tile's content, in its tile's frame (glTF y-up -> 3D Tiles z-up: (x, y, z) -> (x, -z, y)), against its box.
   const loader = new GLTFLoader();
   const containment = [];
   let triangles = 0, textured = 0, untextured = 0, texturesNotLoaded = 0;
@@ -256,8 +284,8 @@ async function pageSetup({ W, H, contents }) {
   return { webgl, geo, radius: s.radius, containment, triangles, textured, untextured, texturesNotLoaded, maxOvershoot: S.maxOvershoot };
 }
 
-// Runs in Chromium: camera at `eye` looking at `at`, both in the raster frame
-// (x = E - west, y = N - south, z = height), through the root transform into the scene.
+// Runs in Chromium: camera at `eye` looking at `at`, both in the root tile's
+// frame (east, north, up at its centre), through the root transform into the scene.
 async function pageView({ eye, at, T }) {
   const { THREE, renderer, scene, camera, tiles, frame } = window.S;
   const toWorld = (v) => new THREE.Vector3(...v).applyMatrix4(new THREE.Matrix4().fromArray(T)).applyMatrix4(tiles.group.matrixWorld);
@@ -361,29 +389,31 @@ try {
   if (opt.textured && !setup.textured) problem('--textured: no texture in any tile');
 
   // Views, in the raster frame: far = the whole tileset framed from above and south; near = close above the centre.
+  // (In the root's frame: each tile's box centre through its toRoot.)
   const rb = tileset.root.boundingVolume.box;
   const ctr = [rb[0], rb[1], rb[2]], half = Math.hypot(rb[3], rb[7], rb[11]);
-  const leaves = contents.filter((c) => c.leaf);
-  const under = leaves.find((c) => Math.abs(c.box[0] - ctr[0]) <= c.box[3] && Math.abs(c.box[1] - ctr[1]) <= c.box[7]) || leaves[0];
+  const leaves = contents.filter((c) => c.leaf).map((c) => ({ ...c, centre: apply(c.toRoot, [c.box[0], c.box[1], c.box[2]]) }));
+  const under = leaves.reduce((best, c) => (Math.hypot(c.centre[0] - ctr[0], c.centre[1] - ctr[1]) <
+                                            Math.hypot(best.centre[0] - ctr[0], best.centre[1] - ctr[1]) ? c : best), leaves[0]);
   // Close enough that the parent of the leaf under the centre refines (3DTilesRendererJS errorTarget 16 px, 45 degree fov).
   let minParentError = Infinity;
   (function walk(t) { if (t.children?.length && t.children.some((c) => !c.children?.length)) minParentError = Math.min(minParentError, t.geometricError);
     for (const c of t.children || []) walk(c); })(tileset.root);
   const refineAt = minParentError * H / (2 * Math.tan(Math.PI / 8) * 16);
   const nearD = Math.max(1, Math.min(refineAt / 2, under.box[3]));
-  const ground = under.box[2] + under.box[11];
+  const ground = under.centre[2] + under.box[11];
   const views = [
     { name: 'far', eye: [ctr[0], ctr[1] - half * 1.56, ctr[2] + half * 2.08], at: ctr, minCoverage: 0.01 },
-    { name: 'near', eye: [under.box[0], under.box[1] - nearD * 0.3, ground + nearD], at: [under.box[0], under.box[1], under.box[2]], minCoverage: 0.5 },
+    { name: 'near', eye: [under.centre[0], under.centre[1] - nearD * 0.3, ground + nearD], at: under.centre, minCoverage: 0.5 },
   ];
   const seen = {};
   let validationRounding = 0;
   for (const v of views) {
-    const r = await page.evaluate(pageView, { eye: v.eye, at: v.at, T: tileset.root.transform || [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1] });
+    const r = await page.evaluate(pageView, { eye: v.eye, at: v.at, T: tileset.root.transform || IDENTITY });
     const px = await shoot(page, `tileset_${v.name}.png`);
     const leafN = r.visible.filter((u) => leafRe.test(u || '')).length, parentN = r.visible.filter((u) => parentRe.test(u || '')).length;
     seen[v.name] = { leafN, parentN, traversal: r.traversal };
-    note(`${v.name} view (camera ${v.eye.map((x) => x.toFixed(1)).join(', ')} raster frame): ${r.visible.length} tiles shown, ${leafN} leaves, ` +
+    note(`${v.name} view (camera ${v.eye.map((x) => x.toFixed(1)).join(', ')} in the root's frame): ${r.visible.length} tiles shown, ${leafN} leaves, ` +
          `${parentN} parents [${r.visible.slice(0, 6).join(' ')}${r.visible.length > 6 ? ' ...' : ''}]; ${r.triangles} triangles, ` +
          `${r.textures} textures; ${(px.coverage * 100).toFixed(1)}% drawn, ${px.colours} colours -> ${px.file}`);
     if (!r.settled) problem(`${v.name} view: tiles still loading after 3000 frames`);

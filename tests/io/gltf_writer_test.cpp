@@ -392,6 +392,46 @@ TEST(GltfWriter, QuantizedPositionsAndUvsWithinQuantizationError) {
   }
 }
 
+// glbPositionError bounds what a reader gets back, float or quantized, on a
+// tile of 3D Tiles' size (a root of 100 km); tileset.json grows its boxes by it.
+TEST(GltfWriter, PositionErrorBoundsTheDecodedPositions) {
+  for (const double spacing : {2.0, 800.0}) {
+    TileMesh m = makeMesh(-30.0 * spacing, -20.0 * spacing, 61, 41);
+    for (Vec3& p : m.positions) p.x *= spacing / 2, p.y *= spacing / 2;
+    Vec3 lo = m.positions[0], hi = lo;
+    for (const Vec3& p : m.positions) {
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    for (const bool quantize : {false, true}) {
+      SCOPED_TRACE(testing::Message() << "spacing " << spacing << " quantize " << quantize);
+      GlbOptions o;
+      o.quantize = quantize;
+      const double bound = glbPositionError(lo, hi, o);
+      const Glb g = parseGlb(formatGlb(m, {}, nullptr, makeText(false), o));
+      const auto w = worldPositions(g);
+      double worst = 0;
+      for (size_t i = 0; i < w.size(); ++i) {
+        worst = std::max({worst, std::abs(w[i][0] - m.positions[i].x), std::abs(w[i][1] - m.positions[i].z),
+                          std::abs(w[i][2] + m.positions[i].y)});
+      }
+      EXPECT_LE(worst, bound);
+      if (quantize) EXPECT_GT(worst, bound / 10);  // a bound, not a wild guess
+    }
+  }
+}
+
+// A tile of a tileset says its glb is in the tile's frame, not the raster's.
+TEST(GltfWriter, TileFrameIsNamedInTheExtras) {
+  TileText t = makeText(false);
+  t.tileFrame = true;
+  const Glb g = parseGlb(formatGlb(makeMesh(), {}, nullptr, t, GlbOptions()));
+  EXPECT_FALSE(g.doc["asset"]["extras"].contains("origin"));
+  EXPECT_NE(g.doc["asset"]["extras"]["frame"].get<std::string>().find("east-north-up"), std::string::npos);
+  const Glb raster = parseGlb(formatGlb(makeMesh(), {}, nullptr, makeText(false), GlbOptions()));
+  EXPECT_NE(raster.doc["asset"]["extras"]["frame"].get<std::string>().find("x = E - x0"), std::string::npos);
+}
+
 #if LANDMESH_HAVE_MESHOPTIMIZER
 TEST(GltfWriter, MeshoptStreamsDecodeToThePlainData) {
   const TileMesh m = makeMesh(500, 700, 40, 30);

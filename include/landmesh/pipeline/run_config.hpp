@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "landmesh/core/status.hpp"
+#include "landmesh/geo/georeference.hpp"
 #include "landmesh/io/gltf_writer.hpp"
 #include "landmesh/simplify/simplify_tile.hpp"
 #include "landmesh/stitch/stitch_seam.hpp"
@@ -56,6 +57,7 @@ struct RunConfig {
   StitchOptions stitchOptions;
   OutputFormats formats;
   GlbOptions glb;           // KHR_mesh_quantization / EXT_meshopt_compression of every .glb (all levels)
+  GeoOptions geo;           // --crs, --vertical-crs (3D Tiles placement; --crs also names the CRS in the report)
   int threads = 0;          // 0: all cores
   int jpegQuality = 85;     // 1..100
   int denseTiles = 0;       // tiles in the dense stages at once; 0: 2 x threads

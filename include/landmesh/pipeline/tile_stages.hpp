@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "landmesh/core/raster_frame.hpp"
+#include "landmesh/geo/georeference.hpp"
 #include "landmesh/io/preview_image.hpp"
 #include "landmesh/pipeline/run_config.hpp"
 #include "landmesh/pipeline/tile_work.hpp"
@@ -26,6 +27,9 @@ struct RunContext {
   double origin[3] = {0, 0, 0};  // DSM west, south, 0 (CRS units)
   PreviewGrid preview;           // preview.png's pixel grid
   int level = 0;                 // 0: the run's tiles; L > 0: a 3D Tiles parent level (2^L coarser)
+  // With 3D Tiles: the DSM's (E, N, H) to ECEF. Its glb files are then
+  // written in each tile's own frame (geo/globe_tile.hpp), not the raster frame.
+  std::optional<Georeference> globe;
 
   // The core of tile k in the raster frame (metres, pixel edges).
   Rect coreGround(TileKey k) const;
@@ -43,8 +47,14 @@ struct RunContext {
 
 // The context of a run of `config`: its inputs inspected and validated
 // (kBadInput naming the file or option), its plan, frame, origin, folders
-// (tmpDir: DIR/.landmesh/tmp) and preview grid.
+// (tmpDir: DIR/.landmesh/tmp) and preview grid; --crs applied and, with 3D
+// Tiles, the transformation to the globe resolved (kBadInput for no CRS or
+// a missing geoid grid).
 Status makeRunContext(const RunConfig& config, RunContext* ctx);
+
+// With 3D Tiles of a DSM whose CRS names no vertical datum (heights taken
+// as ellipsoidal): one note on stderr saying so, unless --quiet.
+void noteAssumedHeights(const RunContext& ctx);
 
 // Step 1: reads the tile's mesh window (heights; colours when there is an
 // ortho and colour is weighted). On failure the status names file and tile.

@@ -28,11 +28,22 @@ enum Side : int { kWest = 0, kEast = 1, kNorth = 2, kSouth = 3 };
 // Seconds spent in each stage for one tile (thread time).
 struct StageSeconds {
   double read = 0, mesh = 0, simplify = 0, cut = 0, stitch = 0, texture = 0, write = 0;
+  double globe = 0;  // 3D Tiles: each vertex through PROJ into its tile's frame (geo/globe_tile.hpp)
   StageSeconds& operator+=(const StageSeconds& o) {
     read += o.read, mesh += o.mesh, simplify += o.simplify, cut += o.cut, stitch += o.stitch, texture += o.texture,
-        write += o.write;
+        write += o.write, globe += o.globe;
     return *this;
   }
+};
+
+// 3D Tiles: where a tile's glb was put on the globe (geo/globe_tile.hpp),
+// as tileset.json needs it.
+struct GlobePlacement {
+  bool placed = false;
+  Vec3 frameOrigin;          // ECEF of the tile frame's origin; its axes are eastNorthUpAt(frameOrigin)
+  bool hasBox = false;       // false: the tile has no vertex
+  Vec3 lo, hi;               // the glb positions' extent in the frame, metres
+  double positionError = 0;  // glbPositionError of those positions, metres
 };
 
 struct TileResult {
@@ -44,6 +55,7 @@ struct TileResult {
   double zmin = 0, zmax = 0; // height range of the written mesh (metres)
   int64_t filledPixels = 0;  // sampled pixels of the core filled by --fill-holes
   int64_t openPixels = 0;    // sampled pixels of the core left without a height (nodata)
+  GlobePlacement globe;      // with 3D Tiles
   StageSeconds seconds;
   // Files written for the tile (name under DIR/tiles, checksum64 of bytes).
   std::vector<std::pair<std::string, uint64_t>> files;

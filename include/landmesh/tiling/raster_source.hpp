@@ -48,6 +48,11 @@ struct RasterInfo {
 // missing, unreadable or not a raster GDAL can open.
 Status inspectRaster(const std::string& path, const std::string& option, RasterInfo* out);
 
+// Gives `r` the CRS `userCrs` (anything GDAL's SetFromUserInput reads,
+// e.g. "EPSG:2154+5720"), replacing the file's, as --crs does. kBadInput
+// naming `option` when GDAL cannot read it.
+Status assignCrs(const std::string& userCrs, const std::string& option, RasterInfo* r);
+
 // Checks that `dsm` can be meshed (one numeric band, north-up, not rotated)
 // and that `ortho` (when given) has at least 3 bands, is in the same CRS and
 // overlaps the DSM. kBadInput with one line naming the file otherwise.
@@ -58,16 +63,6 @@ Status validateInputs(const RasterInfo& dsm, const RasterInfo* ortho);
 // raster's height nor its width. Leaves it alone when the user set
 // GDAL_CACHEMAX. Returns the bytes set.
 int64_t configureBlockCache();
-
-// The column-major 4 x 4 matrix that takes the raster frame (x = E - west,
-// y = N - south, z = height, metres) to earth-centred, earth-fixed WGS 84
-// coordinates, through GDAL/PROJ from the DSM's CRS: the affine map that
-// matches the projection at the raster's centre (the images of one grid
-// metre east and north, so meridian convergence and scale factor are
-// included; heights along the ellipsoid normal, taken as they are in the
-// DSM). The identity when the DSM has no CRS. kRuntime when PROJ cannot
-// transform the centre.
-Status localToEcefTransform(const RasterInfo& dsm, std::array<double, 16>* m);
 
 // The raster frame of a DSM for sampling rate s.
 RasterFrame makeRasterFrame(const RasterInfo& dsm, int64_t sampling);
