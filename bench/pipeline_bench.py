@@ -239,8 +239,10 @@ def main():
 
 
 def print_tables(rows):
+    # globe: 3D Tiles' vertices through PROJ into their tiles' frames (only with 3dtiles).
+    stages = STAGES + (["globe"] if any(r["stage_thread_s"].get("globe", 0) > 0 for r in rows) else [])
     cols = ["input", "size", "wall s", "Mpx/s", "peak MB", "tris out", "removed %", "max err m", "rmse m", "CPU %",
-            "tiles", "waiting"] + STAGES
+            "tiles", "waiting"] + stages
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))
     for r in rows:
@@ -249,7 +251,7 @@ def print_tables(rows):
                 f"{r['peak_rss_mb']:.0f}", f"{r['triangles_out']}", f"{r['reduction_pct']:.2f}",
                 f"{r['max_error_m']:.3f}", f"{r['rmse_m']:.3f}", f"{r['cpu_utilisation_pct']:.0f}", f"{r['tiles']}",
                 f"{r['max_waiting_tiles']}"]
-        vals += [f"{s.get(k, 0):.1f}" for k in STAGES]
+        vals += [f"{s.get(k, 0):.1f}" for k in stages]
         print("| " + " | ".join(vals) + " |")
     checked = [r for r in rows if "check" in r]
     if checked:

@@ -251,8 +251,8 @@ TEST(Robustness, TilesChangeOnlyWithTheVersion) {
 #if defined(__clang__) || !defined(__GNUC__)
   GTEST_SKIP() << "the pinned bytes are those of a GCC build";
 #else
-  static constexpr const char* kVersion = "0.4.0";
-  static constexpr uint64_t kTilesChecksum = 0x495123df35b7d7b8ULL;
+  static constexpr const char* kVersion = "0.5.0";
+  static constexpr uint64_t kTilesChecksum = 0x25bdc3eeef872921ULL;
   std::string all;
   for (const auto& [name, bytes] : reference())
     if (name != "preview.png") all += name + '\n' + std::to_string(checksum64(bytes)) + '\n';
