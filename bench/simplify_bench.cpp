@@ -23,9 +23,10 @@
 //                       [--repeat K] [--only SUBSTR] [--methods LIST]
 //                       [--label TEXT] [--json FILE | --no-record] [--commit ID]
 // --only keeps the inputs whose name contains SUBSTR; --methods is a comma
-// list of ratio,plain,meshopt,maxerror,greedy,greedyratio (default: the first
-// four; greedy and greedyratio are --simplify-method greedy at the bound and
-// at the budget). Seconds are the best
+// list of ratio,plain,meshopt,maxerror,greedy,greedyratio,paper (default:
+// the first four; greedy and greedyratio are --simplify-method greedy at the
+// bound and at the budget, paper --simplify-method paper at the bound, with
+// its counters). Seconds are the best
 // wall time of K runs; "cpu s" is the best thread CPU time (the machine is
 // shared: CPU time is the steadier measure, Mpx/s/core is computed from it).
 // --wireframe writes the town tile's landmesh result (max-error mode) as a
@@ -387,6 +388,12 @@ int main(int argc, char** argv) {
     std::snprintf(label, sizeof label, "greedy ratio %.3g", ratio);
     if (wanted("greedyratio"))
       rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh&) { return simplifyGrid(g, greedyRatio); }));
+    // --simplify-method paper: the seed paper's own step 3 on the grid mesh.
+    SimplifyOptions paper = bounded;
+    paper.method = SimplifyMethod::kPaper;
+    std::snprintf(label, sizeof label, "paper max-error %.3g", maxError);
+    if (wanted("paper"))
+      rows.push_back(runOne(in, label, repeat, [&](const HeightGrid& g, TileMesh&) { return simplifyGrid(g, paper); }));
   }
 
   std::printf("%-24s %-24s %10s %9s %8s %8s %7s %8s %8s %10s %8s\n", "input", "method", "tris in", "tris out", "RMSE m",
@@ -410,20 +417,24 @@ int main(int argc, char** argv) {
                                 {"mpx_per_s_per_core", rounded(r.pixels / r.cpuSeconds / 1e6, 4)},
                                 {"peak_rss_growth_mb", rounded(r.peakMb, 1)}}));
 
-  // Where the time goes (landmesh rows, town tile first): per-phase CPU seconds and work counters.
+  // Where the time goes (landmesh rows, town tile first): per-phase CPU
+  // seconds and work counters; the paper method's with --methods paper.
   for (const Input& in : inputs) {
-    for (int m = 0; m < 2; ++m) {
+    for (int m = 0; m < (wanted("paper") ? 3 : 2); ++m) {
       SimplifyOptions o;
       if (m == 0) o.ratio = ratio; else o.maxError = maxError;
+      if (m == 2) o.method = SimplifyMethod::kPaper;
       o.refitBorderHeights = true;
       SimplifyStats st;
       simplifyGrid(in.grid, o, &st);
       char mode[64];
       if (m == 0) std::snprintf(mode, sizeof mode, "ratio %.3g", ratio);
-      else std::snprintf(mode, sizeof mode, "max-error %.3g", maxError);
+      else std::snprintf(mode, sizeof mode, "%smax-error %.3g", m == 2 ? "paper " : "", maxError);
       lines.push_back(resultLine(runLabel, commit, {{"input", in.name}, {"counters", mode}},
                                  {{"after_predecimation", st.trianglesAfterPredecimation},
+                                  {"planar_vertices", st.planarVertices},
                                   {"bucket_collapses", st.bucketCollapses},
+                                  {"bucket_steps", st.bucketSteps},
                                   {"heap_collapses", st.heapCollapses},
                                   {"rejected", st.rejectedByError},
                                   {"edge_evaluations", st.edgeEvaluations},

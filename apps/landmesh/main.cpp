@@ -121,7 +121,9 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs* a) {
       ->check(atLeastZero("sampled pixels"));
   cmd->add_option("--simplify-method", a->simplifyMethod,
                   "qem: the paper's improved quadric error metric; greedy: greedy insertion alone (the same "
-                  "--max-error bound, several times faster, several times the triangles)")
+                  "--max-error bound, several times faster, several times the triangles); paper: the paper's own "
+                  "simplifier on the grid mesh (planar regions through a bucket queue, the rest through the heap; "
+                  "many times slower, to compare with)")
       ->capture_default_str()
       ->check(parsedBy(parseSimplifyMethod));
   cmd->add_option("--color-weight", run.simplifyOptions.colorWeight,

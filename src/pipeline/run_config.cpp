@@ -68,13 +68,15 @@ std::string glbCompressionName(const GlbOptions& o) {
 Status parseSimplifyMethod(const std::string& name, SimplifyMethod* out) {
   if (name == "qem") *out = SimplifyMethod::kImproved;
   else if (name == "greedy") *out = SimplifyMethod::kGreedy;
-  else return Status::badInput("--simplify-method: unknown method '" + name + "' (available: qem, greedy)");
+  else if (name == "paper") *out = SimplifyMethod::kPaper;
+  else return Status::badInput("--simplify-method: unknown method '" + name + "' (available: qem, greedy, paper)");
   return Status::ok();
 }
 
 std::string simplifyMethodName(SimplifyMethod method) {
   switch (method) {
     case SimplifyMethod::kGreedy: return "greedy";
+    case SimplifyMethod::kPaper: return "paper";
     case SimplifyMethod::kPlainHeap: return "plain-heap";
     default: return "qem";
   }

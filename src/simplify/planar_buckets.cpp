@@ -106,11 +106,15 @@ void bucketStage(TileTopology& topology, CollapseCost& cost, CollapseCheck& chec
   auto targetReached = [&] { return topology.countedTriangles() <= target; };
   for (uint32_t u = 0; u < n; ++u) enqueue(u, nullptr);
   ++stats->bucketPasses;
-  int cursor = 0;
+  int cursor = 0, drained = -1;
   while (cursor < kBuckets && !targetReached()) {
     if (buckets[cursor].empty()) {
       ++cursor;
       continue;
+    }
+    if (cursor != drained) {  // a new step: this bucket's pairs, in no order
+      drained = cursor;
+      ++stats->bucketSteps;
     }
     const uint32_t u = buckets[cursor].back();
     buckets[cursor].pop_back();

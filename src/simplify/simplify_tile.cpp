@@ -14,7 +14,8 @@
 //   to a bucket-sorted queue that contracts many pairs per pass. Here the
 //   bulk stage (greedy insertion, or the RTIN where the centres are
 //   unevenly spaced) does that work from the coarse end before the heap;
-//   the bucket queue runs only without a bulk stage (planar_buckets.hpp).
+//   the bucket queue runs where qem has no bulk stage (planar_buckets.hpp),
+//   and the paper's own pipeline is kPaper (paper_simplify.hpp).
 //
 // What is added for a 2.5D tile mesh: every collapse is checked exactly
 // against the DSM pixels under the changed triangles (the vertical maxError
@@ -37,6 +38,7 @@
 #include "landmesh/simplify/edge_flips.hpp"
 #include "landmesh/simplify/greedy_insertion.hpp"
 #include "landmesh/simplify/height_refit.hpp"
+#include "landmesh/simplify/paper_simplify.hpp"
 #include "landmesh/simplify/planar_buckets.hpp"
 #include "landmesh/simplify/rtin_predecimate.hpp"
 #include "landmesh/simplify/stage_schedule.hpp"
@@ -136,6 +138,16 @@ double bulkStage(const HeightGrid& grid, const BulkStagePlan& plan, Start& s, Si
   return meshBound;
 }
 
+TopologyRules topologyRules(const SimplifyOptions& opt, const Start& s) {
+  TopologyRules rules;
+  rules.bordersSlide = opt.bordersSlide;
+  rules.cutHoleCorners = opt.cutHoleCorners;
+  rules.cutHoleCornersInside = opt.cutHoleCornersInside;
+  rules.countInRegion = s.countInRegion;
+  rules.region = opt.ratioRegion;
+  return rules;
+}
+
 // The heap stages, flips and refit of `schedule` on the mesh of s.
 TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt, double meshBound,
                    SimplifyStats& st, PhaseClock& clock) {
@@ -144,13 +156,7 @@ TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt,
   // precision (OBJ, VRML text), and never becomes a sliver in a viewer.
   const double minHeight = 1e-4 * std::min(frame.dx, frame.dy);
   CollapseCost cost(s.mesh, s.origin, s.useColor, opt.colorWeight);
-  TopologyRules rules;
-  rules.bordersSlide = opt.bordersSlide;
-  rules.cutHoleCorners = opt.cutHoleCorners;
-  rules.cutHoleCornersInside = opt.cutHoleCornersInside;
-  rules.countInRegion = s.countInRegion;
-  rules.region = opt.ratioRegion;
-  TileTopology topology(grid, std::move(s.mesh), rules);
+  TileTopology topology(grid, std::move(s.mesh), topologyRules(opt, s));
   const std::vector<uint8_t> planar = opt.method == SimplifyMethod::kImproved
                                           ? segmentPlanarRegions(grid, topology.vertexCount(), &st.planarVertices)
                                           : std::vector<uint8_t>(topology.vertexCount(), 0);
@@ -205,6 +211,7 @@ TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt,
 
 TileMesh simplify(const HeightGrid& grid, std::optional<TileMesh> given, SimplifyOptions opt, SimplifyStats* stats) {
   SimplifyStats st;
+  if (opt.method == SimplifyMethod::kPaper && !opt.bordersSlide) opt.method = SimplifyMethod::kImproved;
   Start s;
   s.fromGrid = !given;
   if (given) s.mesh = std::move(*given);
@@ -257,6 +264,17 @@ TileMesh simplify(const HeightGrid& grid, std::optional<TileMesh> given, Simplif
       return out;
     }
     opt.method = SimplifyMethod::kImproved;  // a window greedy insertion cannot take
+  }
+  if (opt.method == SimplifyMethod::kPaper) {  // the grid mesh is built: no bulk stage
+    PaperSetup ps;
+    ps.origin = s.origin;
+    ps.useColor = s.useColor;
+    ps.rules = topologyRules(opt, s);
+    ps.target = s.target;
+    TileMesh out = simplifyPaper(grid, std::move(s.mesh), opt, ps, &st);
+    st.trianglesOut = static_cast<int64_t>(out.triangles.size());
+    if (stats) *stats = st;
+    return out;
   }
   const double meshBound = bulkStage(grid, planBulkStage(opt, grid.width, grid.height, s.useColor), s, st);
   clock.lap(&st.predecimateSeconds);

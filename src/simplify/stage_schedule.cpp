@@ -19,7 +19,7 @@ double greedyStepTolerance(double bound) {
 
 BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int height, bool useColor) {
   BulkStagePlan p;
-  p.run = options.method != SimplifyMethod::kPlainHeap &&
+  p.run = options.method != SimplifyMethod::kPlainHeap && options.method != SimplifyMethod::kPaper &&
           (options.bulkStage == BulkStage::kAlways ||
            (options.bulkStage == BulkStage::kAuto && int64_t(width) * height >= kBulkMinPixels));
   const bool ratio = options.ratio > 0;

@@ -473,6 +473,33 @@ TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCountOnAGeneratedScene) {
       20u * 6u);
 }
 
+// --simplify-method paper: the paper's own simplifier (segmentation, the
+// bucket queue, the heap) in every tile: watertight, within --max-error,
+// textured, named in report.json, and the same bytes for any thread count.
+TEST(RunEndToEnd, PaperMethodIsWatertightWithinErrorAndTheSameForAnyThreadCount) {
+  auto scene = test::tempDir("town_paper");
+  TownOptions o;
+  o.width = 400;
+  o.height = 300;
+  o.holeFraction = 0.01;
+  o.seed = 5;
+  const std::string dsm = (scene / "dsm.tif").string(), ortho = (scene / "ortho.tif").string();
+  ASSERT_TRUE(writeTownGeoTiffs(o, dsm, ortho).isOk());
+  const std::string options = "--tile-size 128 --overlap 4 --simplify-method paper --dsm " + dsm + " --ortho " + ortho;
+  auto out = test::tempDir("town_paper_out");
+  auto r = test::runLandmesh("run --quiet " + options + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EvalReport e = evaluate(out, dsm, ortho);
+  expectWatertightHeightField(e);
+  EXPECT_LE(e.maxError, 0.5 + 1e-4);  // OBJ heights have 4 decimals
+  EXPECT_LT(e.textureMeanAbs, 8.0);
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  EXPECT_EQ(report["options"]["simplify_method"], "paper");
+  EXPECT_LE(report["max_error"].get<double>(), 0.5);
+  EXPECT_LT(report["triangles_out"].get<int64_t>(), report["triangles_in"].get<int64_t>() / 20);
+  expectByteIdenticalForAnyThreadCount("town_paper", options, 12u * 2u);
+}
+
 TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCountOnBresse) {
   LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
   LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);

@@ -54,5 +54,49 @@ TEST(PlanarBuckets, QueueContractsThePlanarRegionsWithinTheBound) {
   EXPECT_EQ(w.stats.heapCollapses, 0);
 }
 
+// One run of the queue takes a whole tilted plane (every pixel planar,
+// the border vertices sliding along their lines) down to a few triangles,
+// contracting many pairs per bucket.
+TEST(PlanarBuckets, QueueTakesAPlaneDownToAFewTrianglesInOnePass) {
+  const HeightGrid g = makeGrid(200, 150, 0.5, [](int i, int j) { return float(30 + 0.05 * i + 0.02 * j); });
+  const TileMesh grid = buildGridMesh(g);
+  test::WorkingMesh w(g, grid);
+  const std::vector<uint8_t> planar = segmentPlanarRegions(g, grid.positions.size(), &w.stats.planarVertices);
+  EXPECT_EQ(w.stats.planarVertices, 200 * 150);
+  bucketStage(w.topology, w.cost, w.collapseCheck, planar, 0.01, 0, &w.stats);
+  const TileMesh out = w.result();
+  test::expectTileInvariants(grid, out, g);
+  EXPECT_LE(measureVerticalError(out, g, test::windowRect(g)).max, 0.01);
+  EXPECT_LE(out.triangles.size(), 8u);
+  EXPECT_EQ(w.stats.bucketPasses, 1);
+  EXPECT_GE(w.stats.bucketCollapses, 200 * 150 - 8);
+  EXPECT_LT(20 * w.stats.bucketSteps, w.stats.bucketCollapses);
+  EXPECT_EQ(w.stats.heapCollapses, 0);
+}
+
+// The queue stops at the ratio target, and refuses what the bound refuses:
+// a gently curved roof (planar to the segmentation, 7 m high) keeps the
+// vertices a bound of 5 cm needs.
+TEST(PlanarBuckets, QueueStopsAtTheTargetAndKeepsTheBound) {
+  const HeightGrid g = makeGrid(120, 100, 0.5, [](int i, int) { return float(0.002 * (i - 60) * (i - 60)); });
+  const TileMesh grid = buildGridMesh(g);
+  {
+    test::WorkingMesh w(g, grid);
+    const std::vector<uint8_t> planar = segmentPlanarRegions(g, grid.positions.size(), &w.stats.planarVertices);
+    bucketStage(w.topology, w.cost, w.collapseCheck, planar, 0.05, 5000, &w.stats);
+    EXPECT_LE(w.topology.countedTriangles(), 5000);
+    EXPECT_GE(w.topology.countedTriangles(), 4990);
+  }
+  test::WorkingMesh w(g, grid);
+  const std::vector<uint8_t> planar = segmentPlanarRegions(g, grid.positions.size(), &w.stats.planarVertices);
+  EXPECT_EQ(w.stats.planarVertices, 120 * 100);
+  bucketStage(w.topology, w.cost, w.collapseCheck, planar, 0.05, 0, &w.stats);
+  const TileMesh out = w.result();
+  test::expectTileInvariants(grid, out, g);
+  EXPECT_LE(measureVerticalError(out, g, test::windowRect(g)).max, 0.05);
+  EXPECT_GT(w.stats.rejectedByError, 0);
+  EXPECT_LT(out.triangles.size(), grid.triangles.size() / 20);
+}
+
 }  // namespace
 }  // namespace landmesh

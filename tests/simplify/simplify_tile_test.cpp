@@ -566,7 +566,7 @@ TEST(SimplifyGrid, SameBytesAsSimplifyTileOfTheGridMesh) {
     ASSERT_TRUE(test::readDsm(filled, test::sharedData("ign-bresse-village/ortho_rgb_050cm_filled.tif"), &real));
     grids.push_back({"bresse filled", real});
   }
-  std::vector<std::pair<std::string, SimplifyOptions>> options(7);
+  std::vector<std::pair<std::string, SimplifyOptions>> options(8);
   options[0].first = "default";
   options[1].first = "ratio";
   options[1].second.ratio = 0.01;
@@ -581,9 +581,12 @@ TEST(SimplifyGrid, SameBytesAsSimplifyTileOfTheGridMesh) {
   options[6].first = "greedy ratio";
   options[6].second.method = SimplifyMethod::kGreedy;
   options[6].second.ratio = 0.01;
+  options[7].first = "paper";
+  options[7].second.method = SimplifyMethod::kPaper;
   for (const auto& [gname, g] : grids)
     for (const auto& [oname, o] : options) {
-      if (o.method == SimplifyMethod::kPlainHeap && g.width > 40) continue;  // slow, and the same path
+      if ((o.method == SimplifyMethod::kPlainHeap || o.method == SimplifyMethod::kPaper) && g.width > 40)
+        continue;  // slow, and the same path
       SCOPED_TRACE(gname + ", " + oname);
       SimplifyStats a, b;
       const TileMesh viaMesh = simplifyTile(g, buildGridMesh(g), o, &a);

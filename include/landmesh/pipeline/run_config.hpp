@@ -38,8 +38,9 @@ Status parseGlbCompression(const std::string& list, GlbOptions* out);
 std::string glbCompressionName(const GlbOptions& options);
 
 // Parses --simplify-method: "qem" (SimplifyMethod::kImproved, the paper's
-// improved quadric error metric) or "greedy" (SimplifyMethod::kGreedy).
-// kBadInput naming the option for anything else.
+// improved quadric error metric), "greedy" (SimplifyMethod::kGreedy) or
+// "paper" (SimplifyMethod::kPaper). kBadInput naming the option for
+// anything else.
 Status parseSimplifyMethod(const std::string& name, SimplifyMethod* out);
 std::string simplifyMethodName(SimplifyMethod method);
 

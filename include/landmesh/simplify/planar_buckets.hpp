@@ -1,12 +1,13 @@
 // The paper's own step 3 for planar regions (Liu et al., section III.C):
 // segment the window into planar regions, then contract their vertices many
-// pairs per pass through a bucket-sorted queue with a cheap error, leaving
+// pairs per step through a bucket-sorted queue with a cheap error, leaving
 // the exact heap (collapse_heap.hpp) the complex objects.
 //
-// In landmesh the bulk stage (greedy insertion, greedy_insertion.hpp) does
-// that work from the coarse end; segmentation only finds planar vertices on
-// the grid mesh itself, so the queue runs where there is no bulk stage
-// (windows under kBulkMinPixels pixels, see stage_schedule.hpp).
+// Both run on a grid mesh: --simplify-method paper (paper_simplify.hpp) in
+// every window, and qem in the windows it simplifies from their grid mesh
+// (under kBulkMinPixels pixels, stage_schedule.hpp). In qem's other windows
+// the bulk stage (greedy insertion) has already left planar ground and
+// roofs with the few vertices they need.
 #pragma once
 
 #include <cstdint>
@@ -38,8 +39,9 @@ std::vector<uint8_t> segmentPlanarRegions(const HeightGrid& grid, std::size_t ve
 // (after the exact checks at `bound`) unless its re-evaluated error moved
 // it to a higher bucket; the neighbours of a contraction are queued again
 // with their new error. Stops when topology.countedTriangles() <= target.
-// No exact order inside a bucket (LIFO). stats: bucketCollapses,
-// bucketPasses, rejectedByError.
+// No exact order inside a bucket (LIFO): a step drains one bucket, as
+// many pairs as it holds. stats: bucketCollapses, bucketSteps (buckets
+// drained), bucketPasses (one per call), rejectedByError.
 void bucketStage(TileTopology& topology, CollapseCost& cost, CollapseCheck& check, const std::vector<uint8_t>& planar,
                  double bound, int64_t target, SimplifyStats* stats);
 

@@ -9,8 +9,8 @@
 //    bound, built by greedy insertion from the coarse end
 //    (greedy_insertion.hpp), so that flat ground and roofs never cost a
 //    collapse per pixel (the role of the paper's planar-region bucket
-//    queue, planar_buckets.hpp, which only runs where there is no bulk
-//    stage);
+//    queue, planar_buckets.hpp, which runs in windows too small for a bulk
+//    stage, and in the paper's own method, kPaper);
 // 2. the exact collapse heap (collapse_heap.hpp) on what is left, mostly
 //    complex objects, each collapse checked against the pixels under the
 //    triangles it changes (vertical_check.hpp);
@@ -39,9 +39,13 @@ namespace landmesh {
 // the corners and where inserted, no colour in the error; with ratio it
 // inserts until the target. Where greedy insertion cannot run (unevenly
 // spaced centres, windows under 3 x 3, !bordersSlide) kGreedy falls back to
-// kImproved. All keep every guarantee of simplifyTile and honour maxError /
-// ratio.
-enum class SimplifyMethod { kImproved, kPlainHeap, kGreedy };
+// kImproved. kPaper is the seed paper's own step 3 on the grid mesh
+// (paper_simplify.hpp: segmentation, the bucket queue over planar regions,
+// the exact heap with colour for complex objects; no bulk stage, flips or
+// refit); with !bordersSlide (a mesh that is not a grid mesh) it falls back
+// to kImproved. All keep every guarantee of simplifyTile and honour
+// maxError / ratio.
+enum class SimplifyMethod { kImproved, kPlainHeap, kGreedy, kPaper };
 
 // Where the bulk stage runs (kImproved): kAuto in windows of at least
 // kBulkMinPixels pixels (stage_schedule.hpp); kOff never, the heap starts
@@ -117,7 +121,8 @@ struct SimplifyStats {
   int64_t planarVertices = 0;     // vertices in planar regions (segmentation)
   int64_t bucketCollapses = 0;    // collapses made by the bucket queue passes
   int64_t heapCollapses = 0;      // collapses made by the exact heap
-  int64_t bucketPasses = 0;       // bucket queue drains run (one per stage with planar vertices)
+  int64_t bucketPasses = 0;       // bucket queue runs (one per stage with planar vertices)
+  int64_t bucketSteps = 0;        // buckets drained (a step contracts every pair of its bucket it can)
   int64_t rejectedByError = 0;    // collapses refused by the exact vertical check
   int64_t trianglesAfterPredecimation = 0;  // the bulk stage's mesh; 0 when the heap did not start from one
   int64_t edgeEvaluations = 0;    // exact-heap edge evaluations (cost + flip test of every placement)

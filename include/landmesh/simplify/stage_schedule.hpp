@@ -11,8 +11,18 @@
 
 namespace landmesh {
 
-// Windows of fewer pixels skip the bulk stage: the heap (and the bucket
-// queue, planar_buckets.hpp) works on their grid mesh directly.
+// Windows of fewer pixels skip the bulk stage: qem then simplifies their
+// grid mesh as the paper method does (segmentation, the bucket queue and
+// the heap, planar_buckets.hpp), at maxError / 4, / 2 and maxError, then
+// flips and refits. At the default tile size only rasters under 128 x 128
+// pixels and the edge windows of a raster whose last core is a few pixels
+// wide are that small; a --tile-size under 112 (at the default overlap of
+// 8) makes every window so. Measured against the bulk stage in such
+// windows, the grid path costs 3 to 6 times the CPU time on lidar for
+// 4-12 % lower RMSE and 1-2 % fewer triangles, and about 30 times on the
+// synthetic town (for 6 % more triangles); it stays because taking the
+// bulk stage there changes those runs' tiles, which only a new version
+// may do.
 inline constexpr int64_t kBulkMinPixels = 128 * 128;
 // Ratio mode's bulk stage stops at this vertical error (metres) once it has
 // the target's triangles: the first heap stage runs at this bound, the next
@@ -47,6 +57,7 @@ struct BulkStagePlan {
 };
 // The bulk stage of kImproved (and of kGreedy's fallback): in error mode to
 // maxError, in ratio mode to kRatioBulkBound and on until the target.
+// None for kPlainHeap and kPaper, which start from the grid mesh.
 BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int height, bool useColor);
 
 struct HeapStage {
