@@ -157,7 +157,9 @@ TEST(Robustness, SignalledRunsStopCleanlyAndResumeToTheSameBytes) {
     const std::string what = std::string(signal == SIGINT ? "SIGINT" : "SIGTERM") + ", trial " + std::to_string(trial);
     fs::path out = test::tempDir("robust_signal_" + std::to_string(trial));
     fs::remove_all(out);
-    const fs::path err = out.parent_path() / ("robust_signal_err_" + std::to_string(trial) + ".txt");
+    // In a folder of this process's own: another test binary running the
+    // same test at once must not write into it.
+    const fs::path err = test::tempDir("robust_signal_err_" + std::to_string(trial)) / "stderr.txt";
     // After 0 .. a third of the tiles are finished: a row of tiles waiting
     // for their neighbours and the dense ones in flight are fewer than the
     // rest, so the run always has tiles it must not take any more. (From
