@@ -1,11 +1,12 @@
 #include "landmesh/simplify/collapse_heap.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
-#include "landmesh/simplify/quad_heap.hpp"
+#include "landmesh/simplify/bucketed_heap.hpp"
 
 namespace landmesh {
 
@@ -15,27 +16,40 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// 16 bytes, so that a node's four children span one cache line. The cost is
-// rounded to float (ties then go by edge); `stamp` is version(a) +
-// version(b) when evaluated: versions only grow, so an equal sum means both
-// are unchanged.
+// The cost rounded to float (ties then go by edge), as an integer whose
+// order is the floats' order: negative floats reversed, -0 taken as +0
+// (which float comparison holds equal). Costs are never NaN: only finite
+// ones are pushed.
+uint32_t costKey(double cost) {
+  uint32_t u;
+  const float c = float(cost) + 0.0f;  // -0 -> +0
+  std::memcpy(&u, &c, sizeof u);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+// 16 bytes, so that a node's four children span one cache line, laid out so
+// that the entry read as one little-endian 128-bit integer is its pop
+// order: cheapest first, ties by edge (deterministic), then by stamp (two
+// entries of one edge at one cost: at most one is fresh, and which pops
+// first changes nothing). `stamp` is version(a) + version(b) when
+// evaluated: versions only grow, so an equal sum means both are unchanged.
 struct HeapEntry {
-  float cost;
-  uint32_t a, b;  // the edge, a < b
   uint32_t stamp;
-  // Pop order: cheapest first, ties by edge (deterministic), as one
-  // 128-bit integer (compared without branches): the cost's bits mapped so
-  // that integer order is float order (negative floats reversed; -0 taken as
-  // +0, which float comparison holds equal), then a, then b. (Costs are
-  // never NaN: only finite ones are pushed.)
+  uint32_t b, a;  // the edge, a < b
+  uint32_t cost;  // costKey
+  static HeapEntry of(double c, uint32_t a, uint32_t b, uint32_t stamp) { return {stamp, b, a, costKey(c)}; }
   unsigned __int128 key() const {
-    uint32_t u;
-    const float c = cost + 0.0f;  // -0 -> +0
-    std::memcpy(&u, &c, sizeof u);
-    u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
-    return (unsigned __int128)((uint64_t(u) << 32) | a) << 32 | b;
+    unsigned __int128 k;
+    std::memcpy(&k, this, sizeof k);
+    return k;
   }
 };
+static_assert(sizeof(HeapEntry) == 16 && std::endian::native == std::endian::little);
+
+// Bins of an eighth of an octave of cost (the top 12 bits of its key).
+constexpr uint32_t kHeapBins = 4096;
+uint32_t heapBinOf(const HeapEntry& e) { return e.cost >> 20; }
+using EdgeQueue = BucketedHeap<HeapEntry, &heapBinOf, kHeapBins>;
 
 }  // namespace
 
@@ -91,23 +105,30 @@ double CollapseHeap::estimate(uint32_t a, uint32_t b) {
   return best;
 }
 
-CollapsePlan CollapseHeap::evaluate(uint32_t a, uint32_t b) {
+int CollapseHeap::evaluate(uint32_t a, uint32_t b) {
   placementCount_ = 0;
   ++stats_->edgeEvaluations;
   const int shared = topology_.sharedTriangles(a, b);
-  if (shared < 1) return CollapsePlan{};
+  if (shared < 1) return -1;
   const CollapseCost::Edge ec = cost_.edge(a, b);
   Candidate c[4];
   const int n = candidates(a, b, ec, shared, c);
   for (int j = 0; j < n; ++j) {
     const Vec3 pos = c[j].offLattice ? ontoCutLines(c[j].pos) : c[j].pos;
     const CollapsePlan p{c[j].removed, c[j].kept, pos, cost_.at(ec, pos)};
-    if (!check_.staysValid(p)) continue;
     int i = placementCount_++;  // insertion: stable, cheapest first
     for (; i > 0 && p.cost < placements_[i - 1].cost; --i) placements_[i] = placements_[i - 1];
     placements_[i] = p;
   }
-  return placementCount_ > 0 ? placements_[0] : CollapsePlan{};
+  valid_.fill(-1);
+  for (int i = 0; i < placementCount_; ++i)
+    if (placementValid(i)) return i;
+  return -1;
+}
+
+bool CollapseHeap::placementValid(int i) {
+  if (valid_[i] < 0) valid_[i] = check_.staysValid(placements_[i]) ? 1 : 0;
+  return valid_[i] == 1;
 }
 
 void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround) {
@@ -120,7 +141,7 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
       if (b < a || (topology_.kind(a) == kLocked && topology_.kind(b) == kLocked)) continue;
       if (onlyAround && !(*onlyAround)[a] && !(*onlyAround)[b]) continue;
       const double c = estimate(a, b);
-      if (c < kInf) entries.push_back({float(c), a, b, topology_.version(a) + topology_.version(b)});
+      if (c < kInf) entries.push_back(HeapEntry::of(c, a, b, topology_.version(a) + topology_.version(b)));
     }
   }
   auto stale = [&](const HeapEntry& e) {  // (one branch on the answer, not one per test)
@@ -128,7 +149,7 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
            (topology_.version(e.a) + topology_.version(e.b) != e.stamp);
   };
   auto targetReached = [&] { return topology_.countedTriangles() <= target; };
-  QuadHeap<HeapEntry> heap;
+  EdgeQueue heap;
   heap.assign(std::move(entries));
   check_.setUnchangedWithinBound(liveWithinBound);
   std::size_t purgeAt = 2 * heap.size() + 4096;
@@ -140,19 +161,21 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
     const HeapEntry e = heap.top();
     heap.pop();
     if (stale(e)) continue;
-    const CollapsePlan p = evaluate(e.a, e.b);
-    if (!p.valid()) continue;
-    if (float(p.cost) != e.cost) {  // an estimate, or the neighbourhood changed since the evaluation
-      if (topology_.linkConditionHolds(e.a, e.b)) heap.push({float(p.cost), e.a, e.b, e.stamp});
+    const int first = evaluate(e.a, e.b);
+    if (first < 0) continue;
+    const CollapsePlan& p = placements_[first];
+    if (costKey(p.cost) != e.cost) {  // an estimate, or the neighbourhood changed since the evaluation
+      if (topology_.linkConditionHolds(e.a, e.b)) heap.push(HeapEntry::of(p.cost, e.a, e.b, e.stamp));
       continue;
     }
-    // The placements in cost order, the first within the bound collapses.
-    // The link condition (which no placement changes) once, after the cheap
-    // witness rejects and before the first full scan: the same decisions as
-    // testing it first.
+    // The valid placements in cost order, the first within the bound
+    // collapses. The link condition (which no placement changes) once,
+    // after the cheap witness rejects and before the first full scan: the
+    // same decisions as testing it first.
     const CollapsePlan* chosen = nullptr;
     bool linkTested = false, unlinked = false;
-    for (int i = 0; i < placementCount_ && !chosen && !unlinked; ++i) {
+    for (int i = first; i < placementCount_ && !chosen && !unlinked; ++i) {
+      if (!placementValid(i)) continue;
       const CollapsePlan& q = placements_[i];
       if (check_.refusedByWitness(q, bound)) continue;
       if (!linkTested) {
@@ -169,13 +192,13 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
     const CollapsePlan q = *chosen;
     applyCollapse(topology_, cost_, q);
     ++stats_->heapCollapses;
-    stats_->placementFallbacks += chosen != &placements_[0];
+    stats_->placementFallbacks += chosen != &placements_[first];
     topology_.ringOf(q.kept, ring_);
     for (uint32_t w : ring_) {
       if (topology_.kind(w) == kLocked && topology_.kind(q.kept) == kLocked) continue;
       const uint32_t a = std::min(w, q.kept), b = std::max(w, q.kept);
       const double c = estimate(a, b);
-      if (c < kInf) heap.push({float(c), a, b, topology_.version(a) + topology_.version(b)});
+      if (c < kInf) heap.push(HeapEntry::of(c, a, b, topology_.version(a) + topology_.version(b)));
     }
   }
   check_.setUnchangedWithinBound(false);

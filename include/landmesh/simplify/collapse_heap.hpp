@@ -58,19 +58,22 @@ class CollapseHeap {
     bool offLattice;
   };
   int candidates(uint32_t a, uint32_t b, const CollapseCost::Edge& ec, int shared, Candidate* out) const;
-  // A lower bound of evaluate(a, b).cost, without the validity tests: the
+  // A lower bound of the cheapest valid placement's cost, without the
+  // validity tests: the
   // cheapest candidate, valid or not, before snapping (infinity when the
   // border rules allow none). An edge whose cheapest placement turns out
   // invalid when popped goes back with its exact cost, so the pop order is
   // the one of exact costs.
   double estimate(uint32_t a, uint32_t b);
-  // The valid placements (no flip, no sliver) of edge (a, b), cheapest first
-  // (ties in candidate order), into placements_; returns the cheapest
-  // (invalid: none). When the cheapest fails the vertical bound the heap
-  // tries the next: the optimal position often lands a vertex off a wall
-  // that an endpoint keeps. The link condition is the caller's to test (no
-  // placement depends on it).
-  CollapsePlan evaluate(uint32_t a, uint32_t b);
+  // The placements of edge (a, b) in cost order (ties in candidate order)
+  // into placements_; returns the index of the cheapest valid one (no
+  // flip, no sliver; -1: none). Validity is tested in that order as far as
+  // needed (placementValid): when the cheapest valid placement fails the
+  // vertical bound the heap tries the next valid one (the optimal position
+  // often lands a vertex off a wall that an endpoint keeps). The link
+  // condition is the caller's to test (no placement depends on it).
+  int evaluate(uint32_t a, uint32_t b);
+  bool placementValid(int i);
   Vec3 ontoCutLines(Vec3 p) const;
 
   TileTopology& topology_;
@@ -80,6 +83,7 @@ class CollapseHeap {
   double snapX_, snapY_;  // metres
   SimplifyStats* stats_;
   std::array<CollapsePlan, 4> placements_;
+  std::array<int8_t, 4> valid_;  // per placement: -1 not tested yet, 0, 1
   int placementCount_ = 0;
   std::vector<uint32_t> ring_;
 };
