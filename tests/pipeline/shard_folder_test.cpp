@@ -67,7 +67,12 @@ TEST(ShardFolder, ShardsRacingToRecordAgreeOnOneWinner) {
     waitpid(children[static_cast<std::size_t>(i)], &status, 0);
     ASSERT_TRUE(WIFEXITED(status));
     ASSERT_NE(WEXITSTATUS(status), 1);
-    (WEXITSTATUS(status) == 0 ? ok : refused)[i % 2]++;
+    // (Not `(c ? ok : refused)[i % 2]++`: GCC 12 with -fsanitize=address
+    // compiles that to an update of the wrong element.)
+    if (WEXITSTATUS(status) == 0)
+      ++ok[i % 2];
+    else
+      ++refused[i % 2];
   }
   nlohmann::json winner;
   ASSERT_TRUE(readShardedRun(dir, &winner).isOk());
