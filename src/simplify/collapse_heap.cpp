@@ -131,7 +131,8 @@ bool CollapseHeap::placementValid(int i) {
   return valid_[i] == 1;
 }
 
-void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround) {
+void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround,
+                       double stopShare) {
   std::vector<HeapEntry> entries;
   const uint32_t n = static_cast<uint32_t>(topology_.vertexCount());
   for (uint32_t a = 0; a < n; ++a) {
@@ -153,7 +154,12 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
   heap.assign(std::move(entries));
   check_.setUnchangedWithinBound(liveWithinBound);
   std::size_t purgeAt = 2 * heap.size() + 4096;
+  int64_t windowEvaluations = 0, windowCollapses = 0;
   while (!heap.empty() && !targetReached()) {
+    if (windowEvaluations == kHeapStopWindow) {
+      if (double(windowCollapses) < stopShare * double(kHeapStopWindow)) break;
+      windowEvaluations = windowCollapses = 0;
+    }
     if (heap.size() > purgeAt) {  // mostly stale entries: drop them
       heap.purge(stale);
       purgeAt = 2 * heap.size() + 4096;
@@ -161,6 +167,7 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
     const HeapEntry e = heap.top();
     heap.pop();
     if (stale(e)) continue;
+    ++windowEvaluations;
     const int first = evaluate(e.a, e.b);
     if (first < 0) continue;
     const CollapsePlan& p = placements_[first];
@@ -191,6 +198,7 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
     }
     const CollapsePlan q = *chosen;
     applyCollapse(topology_, cost_, q);
+    ++windowCollapses;
     ++stats_->heapCollapses;
     stats_->placementFallbacks += chosen != &placements_[first];
     topology_.ringOf(q.kept, ring_);

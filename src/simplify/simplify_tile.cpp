@@ -175,7 +175,7 @@ TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt,
       bucketStage(topology, cost, collapseCheck, planar, stage.bound, s.target, &st);
     clock.lap(&st.bucketSeconds);
     if (targetReached()) break;
-    heap.run(stage.bound, s.target, stage.bound >= liveBound);
+    heap.run(stage.bound, s.target, stage.bound >= liveBound, nullptr, stage.stopShare);
     clock.lap(&st.heapSeconds);
     // Flips, then the heap again on the retriangulated mesh, while flips
     // make collapses possible.
@@ -191,7 +191,7 @@ TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt,
       st.edgeFlips += flipped;
       clock.lap(&st.flipSeconds);
       if (flipped == 0) break;
-      heap.run(stage.bound, s.target, stage.bound >= liveBound, &flips.flippedVertices());
+      heap.run(stage.bound, s.target, stage.bound >= liveBound, &flips.flippedVertices(), stage.stopShare);
       clock.lap(&st.heapSeconds);
       // Another round only while they pay: each one re-tries the collapses
       // around every flipped edge.

@@ -33,17 +33,17 @@ StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound) {
   StageSchedule s;
   const bool ratio = options.ratio > 0;
   if (options.method == SimplifyMethod::kPlainHeap) {
-    s.stages.push_back({ratio ? kInf : options.maxError, false, 0});
+    s.stages.push_back({ratio ? kInf : options.maxError, false, 0, 0});
     return s;
   }
   if (ratio) {
     for (double b = bulkBound > 0 ? bulkBound : kRatioFirstBound; b < kRatioLastBound; b *= 2)
-      s.stages.push_back({b, true, 0});
-    s.stages.push_back({kInf, true, 0});
+      s.stages.push_back({b, true, 0, 0});
+    s.stages.push_back({kInf, true, 0, 0});
   } else if (bulkBound > 0) {
-    s.stages.push_back({options.maxError, true, 0});
+    s.stages.push_back({options.maxError, true, 0, kHeapStopShare});
   } else {
-    for (double f : {0.25, 0.5, 1.0}) s.stages.push_back({options.maxError * f, true, 0});
+    for (double f : {0.25, 0.5, 1.0}) s.stages.push_back({options.maxError * f, true, 0, kHeapStopShare});
   }
   // Error mode: flips at the bound the result must meet (rounds at smaller
   // bounds cost more than they save on real surfaces).

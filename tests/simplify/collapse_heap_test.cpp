@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "landmesh/core/vertical_error.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
@@ -37,6 +38,27 @@ TEST(CollapseHeap, FromTheGridMeshKeepsTheBound) {
     EXPECT_LE(w.stats.heapCollapses, collapses + collapses / 100);
     EXPECT_GT(w.stats.rejectedByError, 0);
   }
+}
+
+// With a stop share the run ends once it stops paying: on a rough surface
+// (most late edges refused) far fewer evaluations for a few more
+// triangles, the bound kept.
+TEST(CollapseHeap, StopShareEndsTheRunWhenCollapsesGetRare) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  const HeightGrid g = test::makeGrid(200, 200, 0.5, [&](int i, int j) {
+    const double trees = (i / 40 + j / 40) % 2 ? 3 * u(rng) : 0.05 * u(rng);
+    return float(10 + 0.02 * i + trees);
+  });
+  const TileMesh grid = buildGridMesh(g);
+  test::WorkingMesh full(g, test::bulkMesh(g, 0.3)), stopped(g, test::bulkMesh(g, 0.3));
+  full.heap.run(0.3, 0, true);
+  stopped.heap.run(0.3, 0, true, nullptr, 0.05);
+  EXPECT_LT(stopped.stats.edgeEvaluations, full.stats.edgeEvaluations * 3 / 4);
+  EXPECT_GT(stopped.stats.heapCollapses, full.stats.heapCollapses * 9 / 10);
+  const TileMesh out = stopped.result();
+  expectTileInvariants(grid, out, g);
+  EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.3);
 }
 
 // With a target and no bound the heap stops at the target's count.

@@ -66,9 +66,9 @@ TEST(EdgeFlips, RoundAfterTheHeapRemovesMoreAtTheSameBound) {
     const HeightGrid g = townWindow(256, holes);
     const TileMesh grid = buildGridMesh(g);
     test::WorkingMesh w(g, test::bulkMesh(g, 0.5));
-    w.heap.run(0.5, 0, true);
+    w.heap.run(0.5, 0, true, nullptr, kHeapStopShare);
     const int64_t heapOnly = w.topology.aliveTriangles();
-    EXPECT_GT(w.flipRound(0.5, true), 0);
+    EXPECT_GT(w.flipRound(0.5, true, kHeapStopShare), 0);
     const TileMesh out = w.result();
     expectTileInvariants(grid, out, g);
     EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.5);

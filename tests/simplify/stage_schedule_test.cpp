@@ -30,6 +30,7 @@ TEST(StageSchedule, ErrorModeOverTheBulkMeshIsOneStageWithFlipsAndAnExactRefit) 
   EXPECT_EQ(boundsOf(s), (std::vector<double>{0.5}));
   EXPECT_EQ(flipsOf(s), (std::vector<int>{1}));
   EXPECT_TRUE(s.stages[0].bucketQueue);
+  EXPECT_EQ(s.stages[0].stopShare, kHeapStopShare);
   EXPECT_EQ(s.flipPassesPerRound, 1);
   EXPECT_EQ(s.refitPasses, 1);
   EXPECT_EQ(s.refitGrowth, 1.0);
@@ -42,6 +43,7 @@ TEST(StageSchedule, ErrorModeFromTheGridMeshGrowsTheBoundInThreeStages) {
   const StageSchedule s = planHeapStages(o, 0.0);
   EXPECT_EQ(boundsOf(s), (std::vector<double>{0.1, 0.2, 0.4}));
   EXPECT_EQ(flipsOf(s), (std::vector<int>{0, 0, 1}));
+  for (const HeapStage& h : s.stages) EXPECT_EQ(h.stopShare, kHeapStopShare);
   // A bound of 0: every stage is the last one's.
   o.maxError = 0;
   EXPECT_EQ(flipsOf(planHeapStages(o, 0.0)), (std::vector<int>{1, 1, 1}));
@@ -58,6 +60,7 @@ TEST(StageSchedule, RatioModeDoublesFromTheBulkBoundWithoutFlips) {
   EXPECT_EQ(s.stages.front().bound, 0.8);
   EXPECT_EQ(s.stages[s.stages.size() - 2].bound, 102.4);
   for (const HeapStage& h : s.stages) EXPECT_EQ(h.flipRounds, 0);
+  for (const HeapStage& h : s.stages) EXPECT_EQ(h.stopShare, 0.0) << "ratio mode's target decides";
   EXPECT_EQ(s.refitPasses, 2);
   EXPECT_EQ(s.refitGrowth, 1.1);
   EXPECT_EQ(s.refitLimit, kInf);
@@ -75,6 +78,7 @@ TEST(StageSchedule, PlainHeapIsOneStageAlone) {
   EXPECT_EQ(boundsOf(s), (std::vector<double>{0.3}));
   EXPECT_FALSE(s.stages[0].bucketQueue);
   EXPECT_EQ(s.stages[0].flipRounds, 0);
+  EXPECT_EQ(s.stages[0].stopShare, 0.0) << "the reference heap runs until nothing passes";
   EXPECT_EQ(s.refitPasses, 0);
   o.ratio = 0.02;
   s = planHeapStages(o, 0.0);

@@ -59,10 +59,10 @@ struct WorkingMesh {
   }
   // One flip round as the driver runs it: a pass, then the heap from the
   // flipped vertices. Returns the flips.
-  int64_t flipRound(double bound, bool liveWithinBound) {
+  int64_t flipRound(double bound, bool liveWithinBound, double stopShare = 0) {
     flips.clearFlipped();
     const int64_t f = flips.pass();
-    if (f > 0) heap.run(bound, 0, liveWithinBound, &flips.flippedVertices());
+    if (f > 0) heap.run(bound, 0, liveWithinBound, &flips.flippedVertices(), stopShare);
     return f;
   }
 

@@ -26,6 +26,9 @@ namespace landmesh {
 // neighbour's points are stitched in, slivers.
 inline constexpr double kCutLineSnapPixels = 0.01;
 
+// The window of edge evaluations a heap run's stop share is measured over.
+inline constexpr int64_t kHeapStopWindow = 2000;
+
 // Collapses p in the topology and merges the cost of p.removed into p.kept.
 void applyCollapse(TileTopology& topology, CollapseCost& cost, const CollapsePlan& p);
 
@@ -43,8 +46,11 @@ class CollapseHeap {
   // the triangles a plan leaves unchanged are not checked again. With
   // onlyAround, the heap starts from the edges with an endpoint marked there
   // (elsewhere nothing changed since the last stage at this bound, so every
-  // collapse there would be refused again).
-  void run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround = nullptr);
+  // collapse there would be refused again). With stopShare > 0 the run
+  // also ends when fewer than stopShare of its last kHeapStopWindow edge
+  // evaluations collapsed.
+  void run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround = nullptr,
+           double stopShare = 0);
 
  private:
   // The placements an edge may collapse at, in a fixed order: for two free

@@ -60,10 +60,19 @@ struct BulkStagePlan {
 // None for kPlainHeap and kPaper, which start from the grid mesh.
 BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int height, bool useColor);
 
+// Error mode: a heap run ends once it stops paying, when fewer than this
+// share of its last kHeapStopWindow edge evaluations (collapse_heap.hpp)
+// collapsed. Cheapest first, the heap's late pops are mostly edges of
+// noisy surfaces (vegetation) that the exact check refuses, each refusal
+// costing about what a collapse does: there a few more triangles cost far
+// less than trying every edge again after each neighbouring collapse.
+inline constexpr double kHeapStopShare = 0.02;
+
 struct HeapStage {
   double bound;       // metres (infinity: none, the target alone stops it)
   bool bucketQueue;   // the bucket queue runs first (where segmentation found planar vertices)
   int flipRounds;     // rounds of flips + heap from the flipped vertices after it
+  double stopShare;   // the heap run ends below this share of collapses (0: when nothing passes)
 };
 struct StageSchedule {
   std::vector<HeapStage> stages;
@@ -80,9 +89,10 @@ struct StageSchedule {
 // mesh handed in). Error mode: one stage at maxError over a bulk mesh (its
 // triangles already use up to maxError); maxError / 4, / 2 and maxError
 // over the grid mesh, so that small errors go first. One flip round at the
-// last stage. Ratio mode: from the bulk bound (or kRatioFirstBound) doubling
-// to kRatioLastBound, then unbounded, without flips: the stage that reaches
-// the target is not known in advance. The plain heap: one stage, no flips,
+// last stage; every heap run stops at kHeapStopShare. Ratio mode: from the
+// bulk bound (or kRatioFirstBound) doubling to kRatioLastBound, then
+// unbounded, without flips: the stage that reaches the target is not known
+// in advance. The plain heap: one stage, no flips,
 // no refit.
 StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound);
 
