@@ -96,8 +96,13 @@ int CollapseHeap::candidates(uint32_t a, uint32_t b, const CollapseCost::Edge& e
 
 double CollapseHeap::estimate(uint32_t a, uint32_t b) {
   const bool bothFree = topology_.kind(a) == kFree && topology_.kind(b) == kFree;
-  const int shared = bothFree ? 0 : topology_.sharedTriangles(a, b);
   const CollapseCost::Edge ec = cost_.edge(a, b);
+  // A sum of squared plane distances costs least at its minimiser: the
+  // other placements need not be costed for the key (up to rounding; the
+  // pop costs every placement again and re-queues on a different key).
+  Vec3 optimum;
+  if (bothFree && cost_.optimum(ec, &optimum)) return cost_.at(ec, optimum);
+  const int shared = bothFree ? 0 : topology_.sharedTriangles(a, b);
   Candidate c[4];
   const int n = candidates(a, b, ec, shared, c);
   double best = kInf;
