@@ -163,13 +163,21 @@ CLI::App* addRunCommand(CLI::App& app, RunArgs* a) {
                   "3D Tiles: the heights' vertical CRS (e.g. EPSG:5773 EGM96, EPSG:5720 NGF-IGN69, EPSG:5709 NAP), "
                   "converted to ellipsoidal heights through PROJ's geoid grid, or 'ellipsoidal'; default: the "
                   "DSM CRS's vertical part, else ellipsoidal");
-  cmd->add_flag("--resume", run.resume,
-                "Skip the tiles a previous run into --out finished (same inputs and options); same bytes as an "
-                "uninterrupted run");
-  cmd->add_option("--shard", a->shard,
-                  "K/N: compute only shard K of N (0 <= K < N) into the shared --out, then landmesh finish; "
-                  "auto/N takes K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX");
-  cmd->add_flag("--force", run.force, "Write into a non-empty folder that is not a previous landmesh run");
+  CLI::Option* resume = cmd->add_flag("--resume", run.resume,
+                                      "Skip the tiles a previous run into --out finished (same inputs and options); "
+                                      "same bytes as an uninterrupted run");
+  CLI::Option* shard = cmd->add_option("--shard", a->shard,
+                                       "K/N: compute only shard K of N (0 <= K < N) into the shared --out, then "
+                                       "landmesh finish; auto/N takes K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX");
+  CLI::Option* force =
+      cmd->add_flag("--force", run.force, "Write into a non-empty folder that is not a previous landmesh run");
+  cmd->add_flag("--update", run.update,
+                "Bring the finished run in --out up to date with changed inputs: recompute only the tiles whose "
+                "DSM or orthophoto window changed, their seam neighbours and 3D Tiles parents; rewrite only "
+                "changed files (same bytes as a fresh run)")
+      ->excludes(resume)
+      ->excludes(shard)
+      ->excludes(force);
   cmd->add_flag("--quiet", run.quiet, "No progress output (errors and the summary line only)");
   return cmd;
 }
@@ -197,9 +205,11 @@ int runCommand(RunArgs& a, const std::string& commandLine) {
   if (s.isOk() && outcome.interrupted) {
     char ts[32];
     const int signal = run.stop->load();
-    std::fprintf(stderr, "%s landmesh: interrupted by %s: %lld of %lld tiles finished in %s; --resume completes it\n",
+    // An interrupted --update is completed by the same --update again.
+    std::fprintf(stderr, "%s landmesh: interrupted by %s: %lld of %lld tiles %s in %s; %s completes it\n",
                  timestampNow(ts), app::signalName(signal), static_cast<long long>(outcome.tilesDone),
-                 static_cast<long long>(outcome.tilesTotal), run.outDir.c_str());
+                 static_cast<long long>(outcome.tilesTotal), run.update ? "up to date" : "finished", run.outDir.c_str(),
+                 run.update ? "--update" : "--resume");
     return 128 + signal;
   }
   if (!outcome.summary.empty()) {

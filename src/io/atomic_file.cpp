@@ -51,10 +51,42 @@ Status AtomicFileWriter::commit() {
   return status_;
 }
 
+Status AtomicFileWriter::commitIfChanged(bool* written) {
+  *written = false;
+  if (!status_.isOk()) return status_;
+  if (std::fflush(file_) != 0) return fail("flush", errno);
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (std::fclose(f) != 0) return fail("close", errno);
+  std::string mine, theirs;
+  std::error_code ec;
+  if (std::filesystem::file_size(path_, ec) == std::filesystem::file_size(tmp_, ec) && !ec &&
+      readFile(path_, &theirs).isOk() && readFile(tmp_, &mine).isOk() && mine == theirs) {
+    std::filesystem::remove(tmp_, ec);
+    committed_ = true;
+    return status_;
+  }
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) return fail("rename", errno);
+  committed_ = true;
+  *written = true;
+  return status_;
+}
+
 Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data) {
   AtomicFileWriter w(path, tmpDir);
   LANDMESH_RETURN_IF_ERROR(w.append(data));
   return w.commit();
+}
+
+Status writeFileIfChanged(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data,
+                          bool* written) {
+  if (written) *written = false;
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  std::string old;
+  if (!ec && size == data.size() && readFile(path, &old).isOk() && old == data) return Status::ok();
+  if (written) *written = true;
+  return writeFileAtomic(path, tmpDir, data);
 }
 
 uint64_t checksum64(std::string_view data) {

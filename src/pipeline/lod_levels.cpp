@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "landmesh/pipeline/manifest.hpp"
+
 namespace landmesh {
 namespace {
 
@@ -24,6 +26,10 @@ Status makeLevelContext(const RunContext& base, int level, RunContext* out) {
 }
 
 }  // namespace
+
+LodLevels::LodLevels() = default;
+LodLevels::~LodLevels() = default;
+LodLevels::LodLevels(LodLevels&&) noexcept = default;
 
 Status makeLodLevels(const RunContext& leaves, LodLevels* out) {
   for (int level = 1; (level == 1 ? leaves.plan : out->contexts.back()->plan).tileCount() > 1; ++level) {

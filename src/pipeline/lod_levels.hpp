@@ -11,9 +11,17 @@
 
 namespace landmesh {
 
+class Manifest;
+
 struct LodLevels {
   std::vector<std::unique_ptr<RunContext>> contexts;  // [L - 1] is level L
   std::vector<std::vector<TileResult>> results;       // [L - 1] by tile index of level L
+  // [L - 1]: level L's records, DIR/.landmesh/lod/L (one-machine runs, for
+  // --update), each parent appended once built; empty otherwise.
+  std::vector<std::unique_ptr<Manifest>> manifests;
+  LodLevels();
+  ~LodLevels();
+  LodLevels(LodLevels&&) noexcept;
 };
 
 // Levels 1..top above `leaves` (level 0), until a level has a single tile;

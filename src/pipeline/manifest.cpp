@@ -15,6 +15,10 @@ namespace {
 
 nlohmann::json vec(const Vec3& v) { return {v.x, v.y, v.z}; }
 Vec3 vec(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+// 64-bit hashes as decimal strings (JSON readers need not hold 64-bit integers).
+nlohmann::json hashList(const std::array<uint64_t, 4>& h) {
+  return {std::to_string(h[0]), std::to_string(h[1]), std::to_string(h[2]), std::to_string(h[3])};
+}
 
 }  // namespace
 
@@ -32,6 +36,11 @@ nlohmann::json tileRecord(const TileResult& r) {
           {"zmax", r.zmax},
           {"filled_pixels", r.filledPixels},
           {"open_pixels", r.openPixels},
+          {"inputs", std::to_string(r.inputHash)},
+          {"sides", hashList(r.sideHashes)},
+          {"stitched", hashList(r.stitchedWith)},
+          {"piece", std::to_string(r.pieceHash)},
+          {"children", hashList(r.childPieces)},
           {"files", files}};
   // 3D Tiles: where the glb sits, so that a resumed run's tileset.json
   // needs no finished tile's mesh.
@@ -62,6 +71,18 @@ bool parseTileRecord(const nlohmann::json& j, TileResult* r) {
       r->globe.positionError = g.at("position_error").get<double>();
       r->globe.hasBox = g.contains("box");
       if (r->globe.hasBox) r->globe.lo = vec(g.at("box").at(0)), r->globe.hi = vec(g.at("box").at(1));
+    }
+    r->hashesKnown = j.contains("inputs") && j.contains("sides") && j.contains("stitched");
+    if (r->hashesKnown) {
+      r->inputHash = std::stoull(j.at("inputs").get<std::string>());
+      for (std::size_t s = 0; s < 4; ++s) {
+        r->sideHashes[s] = std::stoull(j.at("sides").at(s).get<std::string>());
+        r->stitchedWith[s] = std::stoull(j.at("stitched").at(s).get<std::string>());
+      }
+    }
+    if (j.contains("piece") && j.contains("children")) {
+      r->pieceHash = std::stoull(j.at("piece").get<std::string>());
+      for (std::size_t s = 0; s < 4; ++s) r->childPieces[s] = std::stoull(j.at("children").at(s).get<std::string>());
     }
     r->files.clear();
     for (const auto& [name, sum] : j.at("files").items()) r->files.emplace_back(name, std::stoull(sum.get<std::string>()));
@@ -148,22 +169,36 @@ Status Manifest::resume(const ManifestLocation& where, const nlohmann::json& fin
     return Status::badInput("--resume: " + where.label + " was made with other " + what +
                             " (run without --resume to start again)");
   }
+  return reopenVerified(plan, finished);
+}
+
+Status Manifest::openForUpdate(const ManifestLocation& where, const TilePlan& plan,
+                               std::map<int64_t, TileResult>* records) {
+  where_ = where;
+  records->clear();
+  return reopenVerified(plan, records);
+}
+
+Status Manifest::reopenVerified(const TilePlan& plan, std::map<int64_t, TileResult>* finished) {
+  // A tile's last line is its record (an --update appends a tile again).
   std::ifstream in(manifestPath());
+  std::map<int64_t, TileResult> last;
+  for (TileResult& r : parseManifestLines(in, plan)) last[plan.indexOf(r.key)] = std::move(r);
   std::string data;
-  for (TileResult& r : parseManifestLines(in, plan)) {
+  for (auto& [index, r] : last) {
     bool intact = !r.files.empty();
     for (const auto& [name, sum] : r.files) {
-      intact = intact && readFile(where.tilesDir / name, &data).isOk() && checksum64(data) == sum;
+      intact = intact && readFile(where_.tilesDir / name, &data).isOk() && checksum64(data) == sum;
     }
     if (intact) {
       r.resumed = true;
-      (*finished)[plan.indexOf(r.key)] = r;
+      (*finished)[index] = std::move(r);
     }
   }
   // Rewrite the manifest with the verified tiles only.
   std::string rewritten;
   for (const auto& [index, r] : *finished) rewritten += tileRecord(r).dump() + "\n";
-  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(manifestPath(), where.tmpDir, rewritten));
+  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(manifestPath(), where_.tmpDir, rewritten));
   return openForAppend();
 }
 
@@ -173,7 +208,7 @@ Status Manifest::readRecords(const ManifestLocation& where, const TilePlan& plan
   std::ifstream in(path);
   if (!in) return Status::runtime("cannot read " + path.string());
   records->clear();
-  for (TileResult& r : parseManifestLines(in, plan)) (*records)[plan.indexOf(r.key)] = std::move(r);
+  for (TileResult& r : parseManifestLines(in, plan)) (*records)[plan.indexOf(r.key)] = std::move(r);  // the last line wins
   return Status::ok();
 }
 

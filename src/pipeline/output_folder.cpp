@@ -57,6 +57,7 @@ Status prepareOutputFolder(const fs::path& dir, bool force, bool resume, RunLock
   fs::create_directories(dir / "tiles", ec);
   if (ec) return Status::runtime("--out " + dir.string() + ": cannot create folder: " + ec.message());
   fs::create_directories(dir / ".landmesh" / "preview", ec);
+  fs::create_directories(dir / ".landmesh" / "seams", ec);
   fs::create_directories(dir / ".landmesh" / "tmp", ec);
   if (ec) return Status::runtime("--out " + dir.string() + ": cannot create folder: " + ec.message());
   return Status::ok();

@@ -22,7 +22,10 @@ Status PreviewStream::finish() {
   emitBlackUpTo(ctx_.preview.height);
   if (status_.isOk()) status_ = encoder_.finish(&bytes_);
   if (status_.isOk()) status_ = file_.append(bytes_);
-  if (status_.isOk()) status_ = file_.commit();
+  if (status_.isOk()) {
+    bool written = false;
+    status_ = ctx_.keepUnchangedFiles ? file_.commitIfChanged(&written) : file_.commit();
+  }
   return status_;
 }
 

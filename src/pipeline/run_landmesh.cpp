@@ -42,15 +42,18 @@
 #include "landmesh/pipeline/manifest.hpp"
 #include "landmesh/pipeline/progress.hpp"
 #include "landmesh/pipeline/seam_board.hpp"
+#include "landmesh/pipeline/tile_hashes.hpp"
 #include "landmesh/pipeline/tile_stages.hpp"
 #include "landmesh/pipeline/tiles_to_compute.hpp"
 #include "lod_levels.hpp"
 #include "output_folder.hpp"
 #include "preview_stream.hpp"
+#include "run_graph.hpp"
 #include "run_report.hpp"
 #include "scene_files.hpp"
 #include "seam_stage.hpp"
 #include "shard_run.hpp"
+#include "update_run.hpp"
 #include "write_tile_job.hpp"
 
 namespace landmesh {
@@ -61,9 +64,9 @@ namespace {
 // What the leaf nodes' bodies share during one run.
 struct LeafState {
   LeafState(const RunContext& c, const std::vector<int64_t>& compute, const std::map<int64_t, TileResult>& done,
-            Manifest* m, RunTotals& t, Progress& p, PreviewStream* pv, bool lod, ShardRun* sh)
+            Manifest* m, RunTotals& t, Progress& p, PreviewStream* pv, bool lod, ShardRun* sh, const StoredSides* st)
       : ctx(c), toCompute(compute), finished(done), manifest(m), totals(t), progress(p), preview(pv), withLod(lod),
-        shard(sh) {}
+        shard(sh), stored(st) {}
 
   const RunContext& ctx;
   const std::vector<int64_t>& toCompute;                // in the order they are read
@@ -74,6 +77,7 @@ struct LeafState {
   PreviewStream* preview;
   bool withLod;
   ShardRun* shard;  // null for a one-machine run
+  const StoredSides* stored;  // --update: the neighbours whose stored seam sides stand in for them (else null)
   SeamBoard board{ctx.plan, ctx.config.stitchOptions};  // used by the serial seam node only
   std::unordered_map<int64_t, std::string> failedHalo;  // halo tiles that failed, why (serial seam node only)
   std::atomic<int64_t> nextTile{0};
@@ -130,6 +134,11 @@ struct LeafState {
   DensePtr read(int64_t index) {
     auto tile = std::make_shared<DenseTile>();
     tile->result.key = ctx.plan.keyOf(index);
+    // --update: a neighbour the round does not write gives its stored sides.
+    if (stored && stored->sidesOnly(index) && stored->read(tile->result.key, &tile->seams)) {
+      tile->seamsRead = true;
+      return tile;
+    }
     // A halo tile's seams, when its own shard has parked them.
     if (!owns(index) && shard->readParkedSeams(tile->result.key, &tile->seams)) {
       tile->seamsRead = true;
@@ -157,6 +166,11 @@ struct LeafState {
       parked = std::make_shared<ParkedTile>();
       parked->result = tile->result;
       parked->sides = std::move(tile->seams);
+      parked->sidesOnly = true;
+      const CutSides has = ctx.cutSides(parked->result.key);
+      const bool present[4] = {has.west, has.east, has.north, has.south};
+      for (int s = 0; s < 4; ++s)
+        if (present[s]) parked->result.sideHashes[s] = seamSideHash(parked->sides[s]);
       return parked;
     }
     try {
@@ -167,6 +181,11 @@ struct LeafState {
       parked->result.status = Status::runtime("tile " + tile->result.key.name() + ": " + e.what());
     }
     const int64_t index = ctx.plan.indexOf(parked->result.key);
+    // A one-machine run keeps every tile's sides, for --update's neighbours.
+    if (!shard && parked->result.status.isOk()) {
+      const Status s = storeSeamSides(ctx, parked->result.key, parked->sides);
+      if (!s.isOk()) parked->result.status = s.withContext("tile " + parked->result.key.name());
+    }
     if (shard && owns(index) && shard->scope().isEdge(index) && parked->result.status.isOk()) {
       const Status s = shard->parkSeams(parked->result.key, parked->sides);
       if (!s.isOk()) parked->result.status = s.withContext("tile " + parked->result.key.name());
@@ -205,7 +224,35 @@ struct LeafState {
   }
 
   WrittenTile write(WriteJob& job) {
-    return writeTileJob(ctx, [this](TileResult& r) { return readerFor(r); }, job, finished, withLod);
+    if (job.tile->sidesOnly) {  // --update: a neighbour whose files stand as they are
+      WrittenTile w;
+      w.forParent.key = job.tile->result.key;
+      w.result = std::make_shared<TileResult>(finished.at(ctx.plan.indexOf(job.tile->result.key)));
+      return w;
+    }
+    WrittenTile w = writeTileJob(ctx, [this](TileResult& r) { return readerFor(r); }, job, finished, withLod);
+    if (ctx.storeLodPieces) keepPiece(w);
+    return w;
+  }
+
+  // One-machine 3D Tiles runs: a tile written now stores the piece it gives
+  // its parent; one an earlier run finished already has (the same bytes).
+  void keepPiece(WrittenTile& w) {
+    const auto earlier = finished.find(ctx.plan.indexOf(w.forParent.key));
+    if (earlier != finished.end()) {
+      w.forParent.pieceHash = earlier->second.pieceHash;
+      return;
+    }
+    if (!w.forParent.piece || !w.forParent.status.isOk() || !w.result->status.isOk()) return;
+    uint64_t hash = 0;
+    const Status s = storeLodPiece(ctx, 0, *w.forParent.piece, &hash);
+    if (!s.isOk()) {
+      w.result->status = s.withContext("tile " + w.result->key.name());
+      w.forParent.status = w.result->status;
+      w.forParent.piece.reset();
+      return;
+    }
+    w.forParent.pieceHash = w.result->pieceHash = hash;
   }
 
   // A tile has left the graph: into the manifest (when newly written), the
@@ -284,6 +331,25 @@ struct LeafNodes {
   flow::function_node<ResultPtr, flow::continue_msg> done;
 };
 
+}  // namespace
+
+void keepParentPiece(const RunContext& ctx, const LodJob& job, TileResult& result, LodChild* next) {
+  for (const LodChild& c : job.children)
+    result.childPieces[static_cast<std::size_t>((c.key.row % 2) * 2 + c.key.col % 2)] = c.pieceHash;
+  if (!next || !next->piece || !next->status.isOk() || !result.status.isOk()) return;
+  uint64_t hash = 0;
+  const Status s = storeLodPiece(ctx, ctx.level, *next->piece, &hash);
+  if (!s.isOk()) {
+    result.status = s.withContext("3D Tiles parent lod" + std::to_string(ctx.level) + "/" + job.key.name());
+    next->status = result.status;
+    next->piece.reset();
+    return;
+  }
+  next->pieceHash = result.pieceHash = hash;
+}
+
+namespace {
+
 // The parent levels' nodes: per level a board (serial) collects the
 // children, a build node (parallel) makes the parent and passes its piece
 // to the next level's board, a done node (serial) keeps its result.
@@ -301,7 +367,8 @@ class LodNodes {
       const RunContext* parentCtx = lod.contexts[l].get();
       const TilePlan& childPlan = l == 0 ? leaves.plan : lod.contexts[l - 1]->plan;
       boardState_.push_back(std::make_unique<LodBoard>(childPlan, parentCtx->plan));
-      addLevel(g, parentCtx, boardState_.back().get(), &lod.results[l], l + 1 == lod.contexts.size() && !topPieces);
+      addLevel(g, parentCtx, boardState_.back().get(), &lod.results[l], l + 1 == lod.contexts.size() && !topPieces,
+               l < lod.manifests.size() ? lod.manifests[l].get() : nullptr);
       if (l == 0) flow::make_edge(leafPieces, *boards_[0]);
       else flow::make_edge(flow::output_port<1>(*builds_[l - 1]), *boards_[l]);
     }
@@ -311,7 +378,7 @@ class LodNodes {
 
  private:
   void addLevel(flow::graph& g, const RunContext* parentCtx, LodBoard* board, std::vector<TileResult>* results,
-                bool top) {
+                bool top, Manifest* records) {
     boards_.push_back(std::make_unique<BoardNode>(
         g, flow::serial, [board](LodChild child, BoardNode::output_ports_type& ports) {
           if (LodJobPtr job = board->add(std::move(child))) std::get<0>(ports).try_put(std::move(job));
@@ -321,11 +388,16 @@ class LodNodes {
           LodChild next;
           next.key = job->key;
           ResultPtr result = buildParentTile(*parentCtx, *job, top ? nullptr : &next);
+          if (parentCtx->storeLodPieces) keepParentPiece(*parentCtx, *job, *result, top ? nullptr : &next);
           job.reset();  // the children's pieces are freed here
           std::get<0>(ports).try_put(std::move(result));
           if (!top) std::get<1>(ports).try_put(std::move(next));
         }));
-    dones_.push_back(std::make_unique<DoneNode>(g, flow::serial, [results, parentCtx](ResultPtr r) {
+    dones_.push_back(std::make_unique<DoneNode>(g, flow::serial, [results, parentCtx, records](ResultPtr r) {
+      if (records && r->status.isOk()) {
+        const Status s = records->append(*r);
+        if (!s.isOk()) r->status = s.withContext("3D Tiles parent lod" + std::to_string(parentCtx->level) + "/" + r->key.name());
+      }
       (*results)[static_cast<std::size_t>(parentCtx->plan.indexOf(r->key))] = *r;
       return flow::continue_msg();
     }));
@@ -339,15 +411,14 @@ class LodNodes {
   std::vector<std::unique_ptr<DoneNode>> dones_;
 };
 
-// Streams the tiles `toCompute` through the flow graph (see LeafState for
-// what each argument is). With `lod` levels, the parents are built in the
-// same graph (every tile must then be in `toCompute`). A shard whose
-// blocks' pieces go on to finish (`parkPieces`) parks its top level's.
+}  // namespace
+
 void runGraph(const RunContext& ctx, const std::vector<int64_t>& toCompute, const std::map<int64_t, TileResult>& finished,
               Manifest* manifest, RunTotals& totals, Progress& progress, std::size_t tokens, LodLevels* lod,
-              PreviewStream* preview, ShardRun* shard = nullptr, bool parkPieces = false) {
-  const bool withLod = (lod && !lod->contexts.empty()) || parkPieces;
-  LeafState state(ctx, toCompute, finished, manifest, totals, progress, preview, withLod, shard);
+              PreviewStream* preview, ShardRun* shard, bool parkPieces, const StoredSides* stored) {
+  // (--update gives no parent levels but stores the leaves' pieces.)
+  const bool withLod = (lod && !lod->contexts.empty()) || parkPieces || (stored && ctx.storeLodPieces);
+  LeafState state(ctx, toCompute, finished, manifest, totals, progress, preview, withLod, shard, stored);
   state.countTilesNotComputed();
   flow::graph g;
   LeafNodes leaves(g, state, tokens);
@@ -359,12 +430,10 @@ void runGraph(const RunContext& ctx, const std::vector<int64_t>& toCompute, cons
     return flow::continue_msg();
   });
   std::optional<LodNodes> parents;
-  if (withLod) parents.emplace(g, ctx, *lod, flow::output_port<1>(leaves.write), parkPieces ? &park : nullptr);
+  if (withLod && lod) parents.emplace(g, ctx, *lod, flow::output_port<1>(leaves.write), parkPieces ? &park : nullptr);
   leaves.source.activate();
   g.wait_for_all();
 }
-
-}  // namespace
 
 Status planJson(const std::string& dsmPath, const TilingParams& tiling, int shards, bool levelsOfDetail,
                 nlohmann::json* out) {
@@ -488,10 +557,12 @@ Status runShard(const RunConfig& config, RunOutcome* outcome) {
 
 Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   if (config.shard) return runShard(config, outcome);
+  if (config.update) return runUpdate(config, outcome);
   const auto start = std::chrono::steady_clock::now();
   RunContext ctx;
   LANDMESH_RETURN_IF_ERROR(makeRunContext(config, &ctx));
   noteAssumedHeights(ctx);
+  ctx.storeLodPieces = config.formats.tiles3d && ctx.plan.tileCount() > 1;  // for a later --update
   auto stopped = [&] { return config.stop && config.stop->load() != 0; };
   if (stopped()) {  // before the folder is touched
     outcome->interrupted = true;
@@ -508,6 +579,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   const nlohmann::json fingerprint = runFingerprint(ctx);
   LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(ctx.outDir, fingerprint, ctx.plan, &finished)
                                          : manifest.create(ctx.outDir, fingerprint));
+  LANDMESH_RETURN_IF_ERROR(writeInputGrids(ctx));  // for a later --update
   const std::vector<int64_t> toCompute =
       tilesToCompute(ctx.plan, finished, config.formats.tiles3d, ctx.streamsByColumns());
 
@@ -517,6 +589,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
   LodLevels lod;
   if (config.formats.tiles3d) LANDMESH_RETURN_IF_ERROR(makeLodLevels(ctx, &lod));
+  if (ctx.storeLodPieces) LANDMESH_RETURN_IF_ERROR(createLodRecords(ctx, fingerprint, &lod));
 
   const int64_t tileCount = ctx.plan.tileCount();
   RunTotals totals(ctx.plan);

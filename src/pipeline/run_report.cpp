@@ -40,6 +40,11 @@ int64_t RunTotals::done() const {
   return done_;
 }
 
+bool RunTotals::present(int64_t index) const {
+  std::lock_guard lock(mutex_);
+  return present_[static_cast<std::size_t>(index)];
+}
+
 int64_t RunTotals::failed() const {
   std::lock_guard lock(mutex_);
   int64_t n = 0;

@@ -26,6 +26,7 @@ class RunTotals {
 
   int64_t done() const;
   int64_t failed() const;  // of done()
+  bool present(int64_t index) const;  // a result was added for tile `index`
   Status fatalStatus() const;
   // kRuntime naming the failed tiles, ok when none failed.
   Status failureStatus() const;

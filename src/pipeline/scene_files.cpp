@@ -10,22 +10,27 @@
 namespace landmesh {
 namespace {
 
+// A scene-wide file (with --update: only when its bytes change).
+Status putSceneFile(const RunContext& ctx, const std::string& name, std::string_view data) {
+  return ctx.keepUnchangedFiles ? writeFileIfChanged(ctx.outDir / name, ctx.tmpDir, data)
+                                : writeFileAtomic(ctx.outDir / name, ctx.tmpDir, data);
+}
+
 Status writeTileset(const RunContext& ctx, const LodLevels& lod, const std::vector<std::vector<TileResult>>& levels) {
   std::vector<const RunContext*> contexts{&ctx};
   for (const auto& lc : lod.contexts) contexts.push_back(lc.get());
   std::vector<TilesetNode> nodes;
   int root = -1;
   LANDMESH_RETURN_IF_ERROR(tilesetNodes(contexts, levels, &nodes, &root));
-  LANDMESH_RETURN_IF_ERROR(writeFileAtomic(ctx.outDir / "tileset.json", ctx.tmpDir, formatTileset(nodes, root)));
-  return writeFileAtomic(ctx.outDir / "index.html", ctx.tmpDir, formatViewerPage(ctx.outDir.filename().string()));
+  LANDMESH_RETURN_IF_ERROR(putSceneFile(ctx, "tileset.json", formatTileset(nodes, root)));
+  return putSceneFile(ctx, "index.html", formatViewerPage(ctx.outDir.filename().string()));
 }
 
 Status writeVrmlRoot(const RunContext& ctx, const RunTotals& totals) {
   const SceneBounds bounds{ctx.frame.widthMetres(), ctx.frame.heightMetres(), totals.zmin(), totals.zmax()};
   const std::string origin = "origin " + std::to_string(ctx.origin[0]) + " " + std::to_string(ctx.origin[1]) +
                              " 0 (x = E - x0, y up, z = -(N - y0))";
-  return writeFileAtomic(ctx.outDir / "scene.wrl", ctx.tmpDir,
-                         formatVrmlScene(totals.writtenTileNames(), bounds, origin));
+  return putSceneFile(ctx, "scene.wrl", formatVrmlScene(totals.writtenTileNames(), bounds, origin));
 }
 
 }  // namespace

@@ -81,6 +81,8 @@ void SeamBoard::mergeIfBothPresent(TileKey k, Side side) {
   const ParkedTile& moved = selfIsReference ? *other->second.tile : *self->second.tile;
   seam.ready = true;
   seam.stitched = ref.result.status.isOk() && moved.result.status.isOk();
+  seam.refSide = ref.result.sideHashes[vertical ? kEast : kSouth];
+  seam.movedSide = moved.result.sideHashes[vertical ? kWest : kNorth];
   if (seam.stitched) {
     seam.points = mergeSeam(ref.sides[vertical ? kEast : kSouth], moved.sides[vertical ? kWest : kNorth], options_);
   }
@@ -107,6 +109,9 @@ WritePtr SeamBoard::release(TileKey k) {
     auto seamIt = seams_.find(seamId(k, side));
     Seam& seam = seamIt->second;
     job->stitched[s] = seam.stitched;
+    // The other tile's side: this tile is the pair's reference on its east
+    // and south sides.
+    if (seam.stitched) job->stitchedWith[s] = side == kEast || side == kSouth ? seam.movedSide : seam.refSide;
     if (++seam.consumers == 2) {
       job->merged[s] = std::move(seam.points);
       seams_.erase(seamIt);

@@ -14,6 +14,7 @@
 #include "landmesh/io/gltf_writer.hpp"
 #include "landmesh/io/mesh_codec.hpp"
 #include "landmesh/io/tile_formats.hpp"
+#include "landmesh/pipeline/tile_hashes.hpp"
 #include "landmesh/stitch/refine_vertical_error.hpp"
 #include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/texture/texture_tile.hpp"
@@ -174,6 +175,7 @@ void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile) {
   const bool wantColors =
       ctx.config.simplify && so.colorWeight > 0 && so.method != SimplifyMethod::kGreedy && reader.hasOrtho();
   if (s.isOk() && wantColors) s = reader.readColors(window, &tile.grid);
+  if (s.isOk()) tile.result.inputHash = gridInputsHash(tile.grid);
   if (!s.isOk()) fail(tile.result, s);
 }
 
@@ -216,6 +218,7 @@ ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
     const bool has[4] = {sides.west, sides.east, sides.north, sides.south};
     for (int s = 0; s < 4; ++s) {
       if (has[s]) parked->sides[s] = extractSeamSide(cut, ctx.seamLine(k, static_cast<Side>(s)));
+      if (has[s]) r.sideHashes[s] = seamSideHash(parked->sides[s]);
     }
     Status st = packMesh(cut, &parked->packedMesh);
     if (st.isOk()) st = packGrid(tile.grid, &parked->packedGrid);
@@ -301,7 +304,14 @@ Status writeTileFiles(const RunContext& ctx, const TileMesh& mesh, const GlobeTi
   // Writes one file of the tile atomically and records its checksum.
   auto put = [&](const std::string& name, std::string_view data) {
     r.files.emplace_back(name, checksum64(data));
-    return writeFileAtomic(ctx.tilesDir / name, ctx.tmpDir, data);
+    if (!ctx.keepUnchangedFiles) {
+      ++r.filesWritten;
+      return writeFileAtomic(ctx.tilesDir / name, ctx.tmpDir, data);
+    }
+    bool written = false;
+    const Status s = writeFileIfChanged(ctx.tilesDir / name, ctx.tmpDir, data, &written);
+    r.filesWritten += written;
+    return s;
   };
   std::vector<Uv> uv;
   Status st;
@@ -330,6 +340,7 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job, L
   TileResult& r = *result;
   const TileKey k = r.key;
   if (piece) piece->key = k;
+  r.stitchedWith = job.stitchedWith;
   if (!r.status.isOk()) {
     if (piece) piece->status = r.status;
     return result;
@@ -354,6 +365,7 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job, L
     StageTimer timer(r.seconds.texture);
     std::tie(tw, th) = levelTextureSize(ctx, core);
     st = reader->readTexture(core, tw, th, &rgb);
+    if (st.isOk() && ctx.level == 0) r.inputHash = withTextureHash(r.inputHash, rgb);
     if (st.isOk() && writeFiles) st = encodeJpeg(rgb.data(), tw, th, ctx.config.jpegQuality, &jpeg);
   }
   if (writeFiles) {

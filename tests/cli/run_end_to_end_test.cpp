@@ -394,6 +394,22 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
   EXPECT_EQ(report["lod_levels"][0]["tiles"], 2);
   EXPECT_EQ(report["lod_levels"][1]["tiles"], 1);
 
+  // --update (nothing changed here: tests/cli/update_test.cpp changes
+  // inputs) adds `update`; the other keys stay.
+  auto update = test::runLandmesh("run --quiet --tile-size 128 --formats vrml,obj,3dtiles --dsm " + dsm + " --ortho " +
+                                  ortho + " --out " + out.string() + " --update");
+  ASSERT_EQ(update.exitCode, 0) << update.err;
+  const auto updated = nlohmann::json::parse(test::readText(out / "report.json"));
+  for (const auto& [key, value] : report.items()) EXPECT_TRUE(updated.contains(key)) << "after --update: " << key;
+  expectKeys(updated["update"],
+             {"rounds", "tiles_hashed", "hash_seconds", "recomputed", "files_rewritten", "files_unchanged", "tiles"},
+             "update");
+  expectKeys(updated["update"]["recomputed"], {"inputs", "seam", "missing", "parent"}, "update.recomputed");
+  EXPECT_EQ(updated["update"]["tiles_hashed"], 6);
+  EXPECT_TRUE(updated["update"]["tiles"].is_array());
+  EXPECT_EQ(updated["tile_list"], report["tile_list"]);
+  EXPECT_FALSE(report.contains("update"));
+
   // Without --ortho: no JPEG, no texture coordinates in the OBJ; the
   // report's inputs have no ortho; no lod_levels without 3dtiles.
   auto untextured = test::tempDir("report_untextured");

@@ -26,6 +26,10 @@ class AtomicFileWriter {
   ~AtomicFileWriter();
   Status append(std::string_view data);
   Status commit();
+  // Like commit(), but when `path` already holds exactly these bytes the
+  // temporary file is removed instead and `path` is left alone (its
+  // modification time too): *written says which.
+  Status commitIfChanged(bool* written);
 
  private:
   Status fail(const char* what, int err);
@@ -37,6 +41,11 @@ class AtomicFileWriter {
 
 // Writes `data` to `path` through an AtomicFileWriter.
 Status writeFileAtomic(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data);
+// The same, unless `path` already holds exactly `data`: then nothing is
+// written (--update leaves unchanged files untouched). *written (when not
+// null) says which.
+Status writeFileIfChanged(const std::filesystem::path& path, const std::filesystem::path& tmpDir, std::string_view data,
+                          bool* written = nullptr);
 
 // A fast 64-bit checksum of `data` (not cryptographic): detects truncated,
 // altered or swapped output files when a run is resumed.

@@ -51,6 +51,12 @@ class Manifest {
                 std::map<int64_t, TileResult>* finished);
   Status resume(const ManifestLocation& where, const nlohmann::json& fingerprint, const TilePlan& plan,
                 std::map<int64_t, TileResult>* finished);
+  // Opens an existing one for --update, whatever inputs its run.json names
+  // (the caller compared the options and the grids): fills `records` with
+  // the tiles whose every file exists with its recorded checksum, rewrites
+  // the manifest with them and opens it for appending. A tile's last line
+  // is its record.
+  Status openForUpdate(const ManifestLocation& where, const TilePlan& plan, std::map<int64_t, TileResult>* records);
   // Appends a finished tile (thread safe; flushed before returning).
   Status append(const TileResult& r);
 
@@ -63,6 +69,7 @@ class Manifest {
 
  private:
   Status openForAppend();
+  Status reopenVerified(const TilePlan& plan, std::map<int64_t, TileResult>* finished);
   std::filesystem::path manifestPath() const { return where_.folder / "manifest.jsonl"; }
   ManifestLocation where_;
   std::FILE* file_ = nullptr;

@@ -65,6 +65,11 @@ struct RunConfig {
   int parkMb = 8;           // MB of packed tiles held in memory while they wait; more goes to temporary files
   bool force = false;       // write into a non-empty folder that is not a landmesh run
   bool resume = false;      // skip the tiles a previous run of the same inputs and options finished
+  // Bring the finished run in outDir up to date with changed inputs: only
+  // the tiles whose inputs changed, the neighbours whose seams they touch
+  // (and 3D Tiles parents above them) are computed, only changed files are
+  // written (update_plan.hpp). Excludes resume, force and shard.
+  bool update = false;
   bool quiet = false;
   // Set: compute and write only this shard of the run into outDir, shared
   // with the other shards (shard_scope.hpp); `landmesh finish` completes it.

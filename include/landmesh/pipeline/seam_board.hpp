@@ -49,6 +49,7 @@ class SeamBoard {
     bool ready = false;
     bool stitched = false;  // both tiles alive
     std::vector<Vec3> points;
+    uint64_t refSide = 0, movedSide = 0;  // seamSideHash of the two sides merged
     int consumers = 0;  // tiles that took it
   };
   struct Entry {

@@ -30,6 +30,13 @@ struct RunContext {
   // With 3D Tiles: the DSM's (E, N, H) to ECEF. Its glb files are then
   // written in each tile's own frame (geo/globe_tile.hpp), not the raster frame.
   std::optional<Georeference> globe;
+  // --update: a file whose bytes would not change is not written again
+  // (writeFileIfChanged), so that it keeps its modification time.
+  bool keepUnchangedFiles = false;
+  // One-machine 3D Tiles runs: every tile's piece for its parent is stored
+  // in DIR/.landmesh/pieces/L (update_run.hpp), so that --update rebuilds a
+  // parent without computing its unchanged children again.
+  bool storeLodPieces = false;
 
   // The core of tile k in the raster frame (metres, pixel edges).
   Rect coreGround(TileKey k) const;

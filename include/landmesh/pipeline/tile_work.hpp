@@ -60,6 +60,19 @@ struct TileResult {
   // Files written for the tile (name under DIR/tiles, checksum64 of bytes).
   std::vector<std::pair<std::string, uint64_t>> files;
   bool resumed = false;  // finished by an earlier run, not written again
+  int64_t filesWritten = 0;  // of `files`, those this run wrote (--update leaves unchanged ones alone)
+  // What --update compares (tile_hashes.hpp, update_plan.hpp): the tile's
+  // inputs, its own seam sides, and the neighbours' sides it was stitched
+  // with, by Side (0 where it has no neighbour). hashesKnown is false for a
+  // record an earlier landmesh wrote without them.
+  uint64_t inputHash = 0;
+  std::array<uint64_t, 4> sideHashes{}, stitchedWith{};
+  bool hashesKnown = true;
+  // 3D Tiles (one-machine runs): checksum64 of the 3D Tiles piece this tile
+  // gave its parent, as stored (0: none), and, for a parent, of its
+  // children's pieces it was built from, by (row % 2) * 2 + col % 2.
+  uint64_t pieceHash = 0;
+  std::array<uint64_t, 4> childPieces{};
 };
 
 // A tile in the dense stages (holds a limiter token).
@@ -82,6 +95,10 @@ struct ParkedTile {
   // budget reached); the vectors above are then empty.
   std::string spillPath;
 
+  // Only its seam sides (read from the folder, not computed): it takes part
+  // in its neighbours' seams and is not written.
+  bool sidesOnly = false;
+
   std::size_t heldBytes() const { return packedMesh.size() + packedGrid.size(); }
   // Moves the packed bytes to `path` (kRuntime naming it on failure).
   Status spill(const std::string& path);
@@ -95,6 +112,7 @@ struct WriteJob {
   std::shared_ptr<ParkedTile> tile;
   std::array<bool, 4> stitched{};               // seam merged with a live neighbour
   std::array<std::vector<Vec3>, 4> merged;      // the seam's final points, by Side
+  std::array<uint64_t, 4> stitchedWith{};       // seamSideHash of the neighbour's side merged with, by Side
 };
 
 // 3D Tiles: a finished tile of level L on its way to its parent (level
@@ -103,6 +121,7 @@ struct LodChild {
   TileKey key;  // in level L's plan
   Status status;
   std::shared_ptr<const LodPiece> piece;
+  uint64_t pieceHash = 0;  // checksum64 of its stored image (one-machine runs), else 0
 };
 
 // A parent whose children have all arrived.

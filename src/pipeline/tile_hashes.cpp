@@ -1,0 +1,57 @@
+#include "landmesh/pipeline/tile_hashes.hpp"
+
+#include <cstring>
+#include <string_view>
+
+#include "landmesh/io/atomic_file.hpp"
+
+namespace landmesh {
+namespace {
+
+template <class T>
+uint64_t hashOf(const std::vector<T>& v) {
+  return checksum64(std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)));
+}
+
+uint64_t combine(uint64_t h, uint64_t part) { return h ^ (part + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2)); }
+
+}  // namespace
+
+uint64_t gridInputsHash(const HeightGrid& grid) {
+  static_assert(sizeof(Rgb) == 3 * sizeof(float), "colours hashed as packed floats");
+  return combine(combine(0, hashOf(grid.z)), hashOf(grid.colors));
+}
+
+uint64_t withTextureHash(uint64_t gridHash, const std::vector<uint8_t>& rgb) { return combine(gridHash, hashOf(rgb)); }
+
+uint64_t seamSideHash(const std::vector<SeamPoint>& side) {
+  // Field by field: a struct's padding bytes are not part of its value.
+  std::string bytes;
+  bytes.reserve(side.size() * 41);
+  auto put = [&](double v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  for (const SeamPoint& p : side) {
+    put(p.position.x), put(p.position.y), put(p.position.z), put(p.slideMin), put(p.slideMax);
+    bytes.push_back(p.connectedToNext ? 1 : 0);
+  }
+  return checksum64(bytes);
+}
+
+Status tileInputHash(const RunContext& ctx, TileReader& reader, TileKey key, uint64_t* hash) {
+  DenseTile tile;
+  tile.result.key = key;
+  readStage(ctx, reader, tile);
+  if (!tile.result.status.isOk()) return tile.result.status;
+  uint64_t h = gridInputsHash(tile.grid);
+  if (ctx.ortho) {
+    const Rect core = ctx.coreGround(key);
+    const auto [w, ht] = textureSize(*ctx.ortho, core);
+    std::vector<uint8_t> rgb;
+    const Status s = reader.readTexture(core, w, ht, &rgb);
+    if (!s.isOk()) return s.withContext("tile " + key.name());
+    h = withTextureHash(h, rgb);
+  }
+  *hash = h;
+  return Status::ok();
+}
+
+}  // namespace landmesh
