@@ -580,6 +580,10 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   LANDMESH_RETURN_IF_ERROR(config.resume ? manifest.resume(ctx.outDir, fingerprint, ctx.plan, &finished)
                                          : manifest.create(ctx.outDir, fingerprint));
   LANDMESH_RETURN_IF_ERROR(writeInputGrids(ctx));  // for a later --update
+  // The inputs' stored blocks, kept once every tile is made from them.
+  forgetInputBlocks(ctx.outDir);
+  InputBlocks blocks;
+  LANDMESH_RETURN_IF_ERROR(hashInputBlocks(ctx, &blocks));
   const std::vector<int64_t> toCompute =
       tilesToCompute(ctx.plan, finished, config.formats.tiles3d, ctx.streamsByColumns());
 
@@ -610,6 +614,10 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
                                  std::to_string(tileCount) + " tiles left the graph"));
   }
   const std::vector<std::vector<TileResult>> levels = writeSceneFiles(ctx, lod, totals, preview);
+  if (totals.fatalStatus().isOk() && totals.failureStatus().isOk()) {
+    const Status s = writeInputBlocks(ctx, blocks);
+    if (!s.isOk()) totals.fatal(s);
+  }
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   outcome->report = buildReport(ctx, totals, threads, tokens, seconds);

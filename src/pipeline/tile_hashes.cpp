@@ -1,5 +1,7 @@
 #include "landmesh/pipeline/tile_hashes.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string_view>
 
@@ -34,6 +36,33 @@ uint64_t seamSideHash(const std::vector<SeamPoint>& side) {
     bytes.push_back(p.connectedToNext ? 1 : 0);
   }
   return checksum64(bytes);
+}
+
+TileFootprint tileReadFootprint(const RunContext& ctx, TileKey key) {
+  constexpr int64_t kMargin = 2;
+  const PixelRect w = ctx.plan.meshWindow(key);
+  const int64_t px = ctx.config.fillHoles;
+  const PixelRect wide{std::max<int64_t>(0, w.x0 - px), std::max<int64_t>(0, w.y0 - px),
+                       std::min(ctx.plan.Ws, w.x1 + px), std::min(ctx.plan.Hs, w.y1 + px)};
+  const RasterFrame& f = ctx.frame;
+  TileFootprint out;
+  out.dsm = {std::max<int64_t>(0, wide.x0 * f.s - kMargin), std::max<int64_t>(0, wide.y0 * f.s - kMargin),
+             std::min(f.W, wide.x1 * f.s + kMargin), std::min(f.H, wide.y1 * f.s + kMargin)};
+  if (!ctx.ortho) return out;
+  const RasterInfo& o = *ctx.ortho;
+  // The window's ground (raster frame metres) in the orthophoto's pixels.
+  const double x0 = (ctx.dsm.west() + f.edgeX(wide.x0) - o.west()) / o.pixelWidth();
+  const double x1 = (ctx.dsm.west() + f.edgeX(wide.x1) - o.west()) / o.pixelWidth();
+  const double y0 = (o.north() - (ctx.dsm.south() + f.edgeY(wide.y0))) / o.pixelHeight();
+  const double y1 = (o.north() - (ctx.dsm.south() + f.edgeY(wide.y1))) / o.pixelHeight();
+  auto clampTo = [](double v, int64_t size) {
+    return static_cast<int64_t>(std::clamp(v, 0.0, static_cast<double>(size)));
+  };
+  out.ortho = {clampTo(std::floor(std::min(x0, x1)) - kMargin, o.width),
+               clampTo(std::floor(std::min(y0, y1)) - kMargin, o.height),
+               clampTo(std::ceil(std::max(x0, x1)) + kMargin, o.width),
+               clampTo(std::ceil(std::max(y0, y1)) + kMargin, o.height)};
+  return out;
 }
 
 Status tileInputHash(const RunContext& ctx, TileReader& reader, TileKey key, uint64_t* hash) {

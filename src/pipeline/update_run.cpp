@@ -80,6 +80,86 @@ Status writeInputGrids(const RunContext& ctx) {
   return writeFileAtomic(ctx.outDir / ".landmesh" / "grids.json", ctx.tmpDir, inputGrids(ctx).dump(2) + "\n");
 }
 
+namespace {
+
+nlohmann::json blocksJson(const StoredBlocks& b) {
+  if (!b.usable()) return nullptr;
+  nlohmann::json hashes = nlohmann::json::array();
+  for (uint64_t h : b.hashes) hashes.push_back(std::to_string(h));
+  return {{"layout", b.layout}, {"width", b.width}, {"height", b.height}, {"block", {b.blockWidth, b.blockHeight}},
+          {"hashes", hashes}};
+}
+
+StoredBlocks blocksFromJson(const nlohmann::json& j) {
+  StoredBlocks b;
+  try {
+    if (!j.is_object()) return b;
+    b.width = j.at("width").get<int64_t>();
+    b.height = j.at("height").get<int64_t>();
+    b.blockWidth = j.at("block").at(0).get<int64_t>();
+    b.blockHeight = j.at("block").at(1).get<int64_t>();
+    for (const auto& h : j.at("hashes")) b.hashes.push_back(std::stoull(h.get<std::string>()));
+    b.layout = j.at("layout").get<std::string>();
+  } catch (const std::exception&) {
+    return StoredBlocks();
+  }
+  return b.usable() ? b : StoredBlocks();
+}
+
+fs::path blocksPath(const fs::path& outDir) { return outDir / ".landmesh" / "blocks.json"; }
+
+// The blocks can tell which tiles changed: both usable, on one layout and grid.
+bool comparable(const StoredBlocks& a, const StoredBlocks& b) {
+  return a.usable() && b.usable() && a.layout == b.layout && a.width == b.width && a.height == b.height &&
+         a.blockWidth == b.blockWidth && a.blockHeight == b.blockHeight;
+}
+
+}  // namespace
+
+Status hashInputBlocks(const RunContext& ctx, InputBlocks* out) {
+  *out = InputBlocks();
+  LANDMESH_RETURN_IF_ERROR(hashStoredBlocks(ctx.dsm.path, "--dsm", 1, &out->dsm));
+  if (ctx.ortho) LANDMESH_RETURN_IF_ERROR(hashStoredBlocks(ctx.ortho->path, "--ortho", 3, &out->ortho));
+  return Status::ok();
+}
+
+Status writeInputBlocks(const RunContext& ctx, const InputBlocks& blocks) {
+  const nlohmann::json j = {{"dsm", blocksJson(blocks.dsm)}, {"ortho", blocksJson(blocks.ortho)}};
+  return writeFileAtomic(blocksPath(ctx.outDir), ctx.tmpDir, j.dump() + "\n");
+}
+
+void forgetInputBlocks(const fs::path& outDir) {
+  std::error_code ec;
+  fs::remove(blocksPath(outDir), ec);
+}
+
+InputBlocks readInputBlocks(const fs::path& outDir) {
+  InputBlocks b;
+  std::string text;
+  if (!readFile(blocksPath(outDir), &text).isOk()) return b;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return b;
+  b.dsm = blocksFromJson(j.value("dsm", nlohmann::json()));
+  b.ortho = blocksFromJson(j.value("ortho", nlohmann::json()));
+  return b;
+}
+
+std::vector<char> tilesToHash(const RunContext& ctx, const InputBlocks& before, const InputBlocks& now,
+                              const std::map<int64_t, TileResult>& records) {
+  const int64_t n = ctx.plan.tileCount();
+  const bool tells = comparable(before.dsm, now.dsm) && (!ctx.ortho || comparable(before.ortho, now.ortho));
+  std::vector<char> out(static_cast<std::size_t>(n), 1);
+  if (!tells) return out;
+  const std::vector<PixelRect> dsm = changedBlockRects(before.dsm, now.dsm);
+  const std::vector<PixelRect> ortho = ctx.ortho ? changedBlockRects(before.ortho, now.ortho) : std::vector<PixelRect>();
+  for (int64_t i = 0; i < n; ++i) {
+    if (!records.count(i)) continue;  // computed anyway
+    const TileFootprint f = tileReadFootprint(ctx, ctx.plan.keyOf(i));
+    out[static_cast<std::size_t>(i)] = touchesAny(f.dsm, dsm) || (ctx.ortho && touchesAny(f.ortho, ortho));
+  }
+  return out;
+}
+
 bool StoredSides::read(TileKey key, SeamSides* sides) const {
   const auto record = records_.find(ctx_.plan.indexOf(key));
   if (record == records_.end()) return false;
@@ -188,15 +268,24 @@ Status openUpdatableFolder(const RunContext& ctx, const nlohmann::json& fingerpr
   return compareGrids(grids, inputGrids(ctx));
 }
 
-// The hashes of every tile's inputs as they are now, read in parallel.
-Status hashAllTiles(const RunContext& ctx, std::vector<uint64_t>* hashes) {
+// The hashes of the tiles' inputs as they are now: read in parallel for
+// the tiles `hash` names, the recorded ones for the others (whose inputs
+// cannot have changed).
+Status hashTiles(const RunContext& ctx, const std::vector<char>& hash, const std::map<int64_t, TileResult>& records,
+                 std::vector<uint64_t>* hashes) {
   const int64_t n = ctx.plan.tileCount();
   hashes->assign(static_cast<std::size_t>(n), 0);
+  std::vector<int64_t> todo;
+  for (int64_t i = 0; i < n; ++i) {
+    if (hash[static_cast<std::size_t>(i)]) todo.push_back(i);
+    else (*hashes)[static_cast<std::size_t>(i)] = records.at(i).inputHash;
+  }
   oneapi::tbb::enumerable_thread_specific<std::unique_ptr<TileReader>> readers;
   std::mutex mutex;
   Status failure;
-  oneapi::tbb::parallel_for(int64_t{0}, n, [&](int64_t i) {
+  oneapi::tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t t) {
     if (ctx.config.stop && ctx.config.stop->load() != 0) return;
+    const int64_t i = todo[t];
     const TileKey key = ctx.plan.keyOf(i);
     Status s;
     try {
@@ -229,7 +318,7 @@ std::vector<TileHashes> hashesOf(const TilePlan& plan, const std::map<int64_t, T
 // What the update did, for report.json and the summary line.
 struct UpdateLog {
   nlohmann::json tiles = nlohmann::json::array();
-  int64_t inputs = 0, seam = 0, missing = 0, parent = 0;
+  int64_t inputs = 0, seam = 0, missing = 0, parent = 0, hashed = 0;
   int64_t filesWritten = 0, filesKept = 0;
   int rounds = 0;
   double hashSeconds = 0;
@@ -240,9 +329,9 @@ struct UpdateLog {
     tiles.push_back(std::move(t));
     (u.reason == UpdateReason::kInputs ? inputs : u.reason == UpdateReason::kSeam ? seam : missing) += 1;
   }
-  nlohmann::json toJson(int64_t tileCount) const {
+  nlohmann::json toJson() const {
     return {{"rounds", rounds},
-            {"tiles_hashed", tileCount},
+            {"tiles_hashed", hashed},
             {"hash_seconds", hashSeconds},
             {"recomputed", {{"inputs", inputs}, {"seam", seam}, {"missing", missing}, {"parent", parent}}},
             {"files_rewritten", filesWritten},
@@ -364,9 +453,16 @@ Status runUpdate(const RunConfig& config, RunOutcome* outcome) {
     if (!r.hashesKnown)
       return Status::badInput("--update: " + ctx.outDir.string() +
                               " was made by a landmesh that kept no input hashes; run once without --update");
+  // Which tiles' inputs may have changed, from the inputs' stored blocks.
+  const auto hashStart = std::chrono::steady_clock::now();
+  InputBlocks blocksNow;
+  LANDMESH_RETURN_IF_ERROR(hashInputBlocks(ctx, &blocksNow));
+  const std::vector<char> toHash = tilesToHash(ctx, readInputBlocks(ctx.outDir), blocksNow, records);
   // From here the folder is being changed: without report.json it no longer
-  // looks finished until the update is complete.
+  // looks finished until the update is complete, and without blocks.json
+  // the next update hashes every tile (some are made from other inputs).
   std::error_code ec;
+  forgetInputBlocks(ctx.outDir);
   fs::remove(ctx.outDir / "report.json", ec);
   fs::remove_all(ctx.tmpDir, ec);
   for (const char* sub : {"tmp", "preview", "seams"}) fs::create_directories(ctx.outDir / ".landmesh" / sub, ec);
@@ -382,11 +478,9 @@ Status runUpdate(const RunConfig& config, RunOutcome* outcome) {
 
   UpdateLog log;
   std::vector<uint64_t> inputsNow;
-  {
-    const auto t0 = std::chrono::steady_clock::now();
-    LANDMESH_RETURN_IF_ERROR(hashAllTiles(ctx, &inputsNow));
-    log.hashSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
+  LANDMESH_RETURN_IF_ERROR(hashTiles(ctx, toHash, records, &inputsNow));
+  log.hashSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - hashStart).count();
+  for (char h : toHash) log.hashed += h;
 
   // Rounds: the tiles not up to date, written again; their neighbours stand
   // in with their stored sides.
@@ -469,13 +563,14 @@ Status runUpdate(const RunConfig& config, RunOutcome* outcome) {
   if (complete) {
     Status s = writeFileAtomic(ctx.outDir / ".landmesh" / "run.json", ctx.tmpDir, fingerprint.dump(2) + "\n");
     if (s.isOk()) s = writeInputGrids(ctx);
+    if (s.isOk()) s = writeInputBlocks(ctx, blocksNow);
     if (!s.isOk()) totals.fatal(s);
   }
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   outcome->report = buildReport(ctx, totals, threads, tokens, seconds);
   if (config.formats.tiles3d) outcome->report["lod_levels"] = lodLevelsJson(lod, levels);
-  outcome->report["update"] = log.toJson(tileCount);
+  outcome->report["update"] = log.toJson();
   const Status reportStatus = writeFileAtomic(ctx.outDir / "report.json", ctx.tmpDir, outcome->report.dump(2) + "\n");
   char line[256];
   std::snprintf(line, sizeof line,

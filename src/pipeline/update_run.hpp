@@ -7,6 +7,11 @@
 //                   computing them again
 //   grids.json      the DSM's and the orthophoto's grids (size,
 //                   georeferencing, CRS), which an update must find unchanged
+//   blocks.json     the hashes of the inputs' stored blocks
+//                   (stored_blocks.hpp), present only while every tile of the
+//                   folder was made from the inputs they describe: an update
+//                   reads and hashes again only the tiles whose reads reach a
+//                   changed block (all of them without it)
 //   manifest.jsonl  per tile, the hashes of its inputs, of its sides and of
 //                   the neighbour sides it was stitched with (tile_hashes.hpp)
 //   pieces/L/R_C.piece  with 3D Tiles, the piece each tile of level L gave
@@ -26,6 +31,7 @@
 #include "landmesh/pipeline/manifest.hpp"
 #include "landmesh/pipeline/run_landmesh.hpp"
 #include "landmesh/pipeline/tile_stages.hpp"
+#include "landmesh/tiling/stored_blocks.hpp"
 #include "lod_levels.hpp"
 
 namespace landmesh {
@@ -51,6 +57,28 @@ Status createLodRecords(const RunContext& ctx, const nlohmann::json& fingerprint
 nlohmann::json inputGrids(const RunContext& ctx);
 // Writes DIR/.landmesh/grids.json. kRuntime naming it.
 Status writeInputGrids(const RunContext& ctx);
+
+// The stored blocks of the run's DSM and orthophoto (bands 1..3; an
+// unusable StoredBlocks when there is none or it cannot be read so).
+struct InputBlocks {
+  StoredBlocks dsm, ortho;
+};
+// Hashes them (reads both files once, without decoding). kRuntime naming the file.
+Status hashInputBlocks(const RunContext& ctx, InputBlocks* out);
+// DIR/.landmesh/blocks.json: written once every tile was made from the
+// inputs `blocks` describes (kRuntime naming it), removed before a run or
+// an update writes any tile, read back (unusable when absent or damaged).
+Status writeInputBlocks(const RunContext& ctx, const InputBlocks& blocks);
+void forgetInputBlocks(const std::filesystem::path& outDir);
+InputBlocks readInputBlocks(const std::filesystem::path& outDir);
+
+// By tile index: 1 where the tile's inputs may differ from those its record
+// was made from (tileReadFootprint reaches a block that changed between
+// `before` and `now`, or the tile has no record), 0 where they cannot.
+// Every tile is 1 when the blocks cannot tell (unusable, another layout or
+// grid, an orthophoto added or gone). Pure.
+std::vector<char> tilesToHash(const RunContext& ctx, const InputBlocks& before, const InputBlocks& now,
+                              const std::map<int64_t, TileResult>& records);
 
 // One update round's stand-ins: the neighbours of the round's tiles that the
 // round does not write give their stored sides. Read-only, thread safe.

@@ -405,7 +405,7 @@ TEST(RunEndToEnd, ReportHasEveryDocumentedKey) {
              {"rounds", "tiles_hashed", "hash_seconds", "recomputed", "files_rewritten", "files_unchanged", "tiles"},
              "update");
   expectKeys(updated["update"]["recomputed"], {"inputs", "seam", "missing", "parent"}, "update.recomputed");
-  EXPECT_EQ(updated["update"]["tiles_hashed"], 6);
+  EXPECT_EQ(updated["update"]["tiles_hashed"], 0);  // nothing changed: the stored blocks spare every tile
   EXPECT_TRUE(updated["update"]["tiles"].is_array());
   EXPECT_EQ(updated["tile_list"], report["tile_list"]);
   EXPECT_FALSE(report.contains("update"));

@@ -7,11 +7,13 @@
 #include <gdal.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "landmesh/synth/town_generator.hpp"
+#include "landmesh/tiling/tile_plan.hpp"
 #include "test_support.hpp"
 
 namespace landmesh {
@@ -38,7 +40,9 @@ std::string runArgs(const fs::path& dsm, const fs::path& ortho, const fs::path& 
          out.string() + options;
 }
 
-// Adds `delta` to every band of the size x size pixels at (x0, y0) of `path` (in place).
+// Adds `delta` to every band of the size x size pixels at (x0, y0) of
+// `path` (in place); a negative delta on 8-bit colour inverts it instead
+// (255 - v: never clamped into no change).
 void changeBlock(const fs::path& path, int x0, int y0, int size, double delta) {
   GDALAllRegister();
   GDALDatasetH ds = GDALOpen(path.string().c_str(), GA_Update);
@@ -47,7 +51,7 @@ void changeBlock(const fs::path& path, int x0, int y0, int size, double delta) {
     GDALRasterBandH band = GDALGetRasterBand(ds, b);
     std::vector<double> v(static_cast<std::size_t>(size) * size);
     ASSERT_EQ(GDALRasterIO(band, GF_Read, x0, y0, size, size, v.data(), size, size, GDT_Float64, 0, 0), CE_None);
-    for (double& x : v) x += delta;
+    for (double& x : v) x = delta < 0 ? 255.0 - x : x + delta;
     ASSERT_EQ(GDALRasterIO(band, GF_Write, x0, y0, size, size, v.data(), size, size, GDT_Float64, 0, 0), CE_None);
   }
   GDALClose(ds);
@@ -79,12 +83,15 @@ int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), 
 // changed inputs into FRESH/name (the same folder name: index.html holds
 // it). Checks bytes, modification times and report.json; returns the
 // report's "update" object.
+// `size` x `size` pixels are changed (the orthophoto's pixels with
+// `changeOrtho`); `orthoSource` is the orthophoto to start from.
 nlohmann::json updateMatchesAFreshRun(const std::string& tag, const std::string& options, bool changeOrtho, int x0,
-                                      int y0, std::set<std::string>* rewrittenLeaves) {
+                                      int y0, std::set<std::string>* rewrittenLeaves, int size = 20,
+                                      const fs::path& orthoSource = townScene() / "ortho.tif") {
   const fs::path work = test::tempDir("update_" + tag);
   const fs::path dsm = work / "dsm.tif", ortho = work / "ortho.tif";
   fs::copy_file(townScene() / "dsm.tif", dsm);
-  fs::copy_file(townScene() / "ortho.tif", ortho);
+  fs::copy_file(orthoSource, ortho);
   fs::create_directories(work / "updated");
   fs::create_directories(work / "fresh");
   const fs::path out = work / "updated" / "town", fresh = work / "fresh" / "town";
@@ -92,8 +99,8 @@ nlohmann::json updateMatchesAFreshRun(const std::string& tag, const std::string&
   EXPECT_EQ(full.exitCode, 0) << full.err;
   const Files before = outputs(out);
   const Times timesBefore = mtimes(out);
-  if (changeOrtho) changeBlock(ortho, x0, y0, 20, 60.0);
-  else changeBlock(dsm, x0, y0, 20, 4.0);
+  if (changeOrtho) changeBlock(ortho, x0, y0, size, -1.0);
+  else changeBlock(dsm, x0, y0, size, 4.0);
   auto update = test::runLandmesh(runArgs(dsm, ortho, out, options + " --update"));
   EXPECT_EQ(update.exitCode, 0) << update.err;
   auto ref = test::runLandmesh(runArgs(dsm, ortho, fresh, options));
@@ -167,6 +174,35 @@ TEST(Update, AnOrthophotoChangeRewritesTheTexture) {
   const nlohmann::json u = updateMatchesAFreshRun("ortho", "", true, 40, 40, &leaves);
   EXPECT_TRUE(listed(u, "inputs").count("0_0")) << u.dump();
   EXPECT_TRUE(leaves.count("0_0"));
+}
+
+// The pixels at the very edge of a tile's window (read by it, outside its
+// core) and, on an orthophoto of another grid (resampled when read), the
+// orthophoto pixels there: the tile is found changed, whatever the stored
+// blocks it is found through.
+TEST(Update, ChangesAtTheEdgeOfATilesReadsAreFound) {
+  TilePlan plan;
+  ASSERT_TRUE(makeTilePlan(640, 512, {128, 4, 1}, &plan).isOk());
+  const PixelRect window = plan.meshWindow({1, 1});
+  std::set<std::string> leaves;
+  // The last column the window reads, in tile 1_2's core.
+  nlohmann::json u = updateMatchesAFreshRun("edge_dsm", "", false, static_cast<int>(window.x1 - 1), 190, &leaves, 1);
+  EXPECT_TRUE(listed(u, "inputs").count("1_1")) << u.dump();
+  EXPECT_TRUE(listed(u, "inputs").count("1_2")) << u.dump();
+  EXPECT_LT(u.at("tiles_hashed").get<int>(), 20) << "the stored blocks should spare most tiles";
+  // An orthophoto of 0.3 m pixels (the DSM's are 0.2 m), shifted by 0.1 m:
+  // the first row of the window's ground, read through GDAL's resampling.
+  const fs::path shifted = test::tempDir("update_ortho_grid") / "ortho.tif";
+  const double west = 700000.0 - 0.1, north = 5420000.0 + 0.1;
+  ASSERT_TRUE(test::translateRaster((townScene() / "ortho.tif").string(), shifted.string(),
+                                    {"-tr", "0.3", "0.3", "-projwin", std::to_string(west), std::to_string(north),
+                                     std::to_string(west + 640 * 0.2 + 0.3), std::to_string(north - 512 * 0.2 - 0.3),
+                                     "-co", "TILED=YES", "-co", "BLOCKXSIZE=64", "-co", "BLOCKYSIZE=64"}));
+  const int orthoRow = static_cast<int>(std::floor((window.y0 * 0.2 + 0.1) / 0.3));
+  leaves.clear();
+  u = updateMatchesAFreshRun("edge_ortho", "", true, 130, orthoRow, &leaves, 3, shifted);
+  EXPECT_FALSE(listed(u, "inputs").empty()) << u.dump();
+  EXPECT_LT(u.at("tiles_hashed").get<int>(), 20) << u.dump();
 }
 
 TEST(Update, NothingChangedWritesNothing) {

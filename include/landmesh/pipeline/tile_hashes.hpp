@@ -29,6 +29,18 @@ uint64_t withTextureHash(uint64_t gridHash, const std::vector<uint8_t>& rgb);
 // A seam side, every field of every point (positions, slide intervals, links).
 uint64_t seamSideHash(const std::vector<SeamPoint>& side);
 
+// The original pixels of the DSM and of the orthophoto (half-open, clipped
+// to each raster; empty where the tile reads none) that tile `key`'s reads
+// can reach: its mesh window with --fill-holes' margin, times the sampling,
+// in the DSM; the same ground in the orthophoto's pixels (colours and
+// texture are read inside it). Both with a margin of 2 pixels for GDAL's
+// resampling and rounding: a change of the stored pixels outside them does
+// not change the tile's inputs. Pure.
+struct TileFootprint {
+  PixelRect dsm, ortho;
+};
+TileFootprint tileReadFootprint(const RunContext& ctx, TileKey key);
+
 // What a run would record as tile `key`'s input hash, read through `reader`
 // (the calling thread's) without meshing: readStage, then the texture read
 // of writeStage when there is an orthophoto. The read's status names the
