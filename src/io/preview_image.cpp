@@ -1,12 +1,17 @@
 #include "landmesh/io/preview_image.hpp"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <csetjmp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <string_view>
+
+#include "landmesh/io/atomic_file.hpp"
 
 namespace landmesh {
 
@@ -178,6 +183,105 @@ Status PngRowEncoder::finish(std::string* png) {
   *png = std::move(bytes_);
   bytes_.clear();
   return Status::ok();
+}
+
+namespace {
+
+void putBigEndian(std::string* out, uint32_t v) {
+  const char b[4] = {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+                     static_cast<char>(v)};
+  out->append(b, 4);
+}
+
+// A PNG chunk: length, type, data, CRC of type and data.
+std::string pngChunk(const char* type, std::string_view data) {
+  std::string c;
+  putBigEndian(&c, static_cast<uint32_t>(data.size()));
+  c.append(type, 4);
+  c.append(data);
+  uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(type), 4);
+  crc = crc32(crc, reinterpret_cast<const Bytef*>(data.data()), static_cast<uInt>(data.size()));
+  putBigEndian(&c, static_cast<uint32_t>(crc));
+  return c;
+}
+
+// Raw deflate (no zlib header) of `in`, level 1, ended by `flush`.
+bool rawDeflate(const std::string& in, int flush, std::string* out) {
+  z_stream z{};
+  if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) return false;
+  out->resize(deflateBound(&z, in.size()) + 16);
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  z.avail_in = static_cast<uInt>(in.size());
+  z.next_out = reinterpret_cast<Bytef*>(out->data());
+  z.avail_out = static_cast<uInt>(out->size());
+  const int r = deflate(&z, flush);
+  const bool ok = (flush == Z_FINISH ? r == Z_STREAM_END : r == Z_OK) && z.avail_in == 0;
+  out->resize(out->size() - z.avail_out);
+  deflateEnd(&z);
+  return ok;
+}
+
+}  // namespace
+
+Status encodePngBand(const uint8_t* rgb, int width, int rows, PngBand* band) {
+  const std::size_t stride = static_cast<std::size_t>(width) * 3;
+  std::string raw;
+  raw.resize(static_cast<std::size_t>(rows) * (stride + 1));
+  for (int j = 0; j < rows; ++j) {
+    char* out = raw.data() + static_cast<std::size_t>(j) * (stride + 1);
+    const uint8_t* in = rgb + static_cast<std::size_t>(j) * stride;
+    out[0] = 1;  // Sub: each byte less the one of the pixel before
+    for (std::size_t k = 0; k < stride; ++k) out[1 + k] = static_cast<char>(in[k] - (k >= 3 ? in[k - 3] : 0));
+  }
+  std::string deflated;
+  if (!rawDeflate(raw, Z_SYNC_FLUSH, &deflated)) return Status::runtime("PNG encoding failed: zlib");
+  band->rows = rows;
+  band->idat = pngChunk("IDAT", deflated);
+  band->adler = static_cast<uint32_t>(adler32(1L, reinterpret_cast<const Bytef*>(raw.data()), static_cast<uInt>(raw.size())));
+  band->rawBytes = raw.size();
+  return Status::ok();
+}
+
+std::string pngHead(int width, int height) {
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  std::string ihdr;
+  putBigEndian(&ihdr, static_cast<uint32_t>(width));
+  putBigEndian(&ihdr, static_cast<uint32_t>(height));
+  ihdr.append("\x08\x02\x00\x00\x00", 5);  // 8 bits, RGB, deflate, adaptive filtering, not interlaced
+  png += pngChunk("IHDR", ihdr);
+  png += pngChunk("IDAT", std::string("\x78\x01", 2));  // zlib header: deflate, 32 KB window, fastest
+  return png;
+}
+
+uint32_t combinePngAdler(uint32_t adler, const PngBand& next) {
+  return static_cast<uint32_t>(adler32_combine64(adler, next.adler, static_cast<z_off64_t>(next.rawBytes)));
+}
+
+std::string pngTail(uint32_t adler) {
+  std::string last("\x03\x00", 2);  // the final (empty, fixed-Huffman) deflate block
+  putBigEndian(&last, adler);
+  return pngChunk("IDAT", last) + pngChunk("IEND", "");
+}
+
+std::string packPngBand(const PngBand& band) {
+  std::string s = "band " + std::to_string(band.rows) + " " + std::to_string(band.adler) + " " +
+                  std::to_string(band.rawBytes) + " " + std::to_string(checksum64(band.idat)) + "\n";
+  return s + band.idat;
+}
+
+bool unpackPngBand(const std::string& bytes, PngBand* band) {
+  const std::size_t eol = bytes.find('\n');
+  if (eol == std::string::npos) return false;
+  int rows = 0;
+  unsigned long adler = 0;
+  unsigned long long raw = 0, sum = 0;
+  if (std::sscanf(bytes.substr(0, eol).c_str(), "band %d %lu %llu %llu", &rows, &adler, &raw, &sum) != 4) return false;
+  band->idat = bytes.substr(eol + 1);
+  if (checksum64(band->idat) != sum) return false;
+  band->rows = rows;
+  band->adler = static_cast<uint32_t>(adler);
+  band->rawBytes = raw;
+  return true;
 }
 
 Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png) {

@@ -18,6 +18,7 @@
 #include "landmesh/stitch/refine_vertical_error.hpp"
 #include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/texture/texture_tile.hpp"
+#include "preview_stream.hpp"
 
 namespace landmesh {
 namespace {
@@ -377,7 +378,16 @@ ResultPtr writeStage(const RunContext& ctx, TileReader* reader, WriteJob& job, L
     if (st.isOk() && ctx.level == 0) {
       const std::vector<Uv> uv = rgb.empty() ? std::vector<Uv>() : projectTextureCoordinates(mesh, core);
       const PreviewPatch patch = paintPreviewPatch(ctx.preview, core, mesh, uv, rgb.empty() ? nullptr : rgb.data(), tw, th);
-      st = writeFileAtomic(ctx.outDir / ".landmesh" / "preview" / (k.name() + ".patch"), ctx.tmpDir, encodePatch(patch));
+      // Its row's kept band of preview.png goes first (preview_stream.hpp);
+      // an unchanged patch (--update) leaves it.
+      const std::filesystem::path patchPath = ctx.outDir / ".landmesh" / "preview" / (k.name() + ".patch");
+      const std::string bytes = encodePatch(patch);
+      std::string old;
+      std::error_code ec;
+      if (!ctx.keepUnchangedFiles || !readFile(patchPath, &old).isOk() || old != bytes) {
+        std::filesystem::remove(previewBandPath(ctx.outDir, k.row), ec);
+        st = writeFileAtomic(patchPath, ctx.tmpDir, bytes);
+      }
     }
   }
   if (!st.isOk()) fail(r, st);

@@ -71,6 +71,79 @@ TEST(PreviewImage, PngRowsInBandsGiveTheSameBytes) {
   EXPECT_FALSE(under.finish(&png).isOk());
 }
 
+// Decodes a PNG with GDAL's PNG driver (libpng underneath) into RGB.
+std::vector<uint8_t> decodeWithGdal(std::string png, int* w, int* h) {
+  GDALAllRegister();
+  const std::string path = "/vsimem/preview_bands_test.png";
+  VSILFILE* f = VSIFileFromMemBuffer(path.c_str(), reinterpret_cast<GByte*>(png.data()), png.size(), FALSE);
+  if (!f) return {};
+  VSIFCloseL(f);
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  std::vector<uint8_t> rgb;
+  if (ds && ds->GetRasterCount() == 3) {
+    *w = ds->GetRasterXSize(), *h = ds->GetRasterYSize();
+    rgb.resize(std::size_t(*w) * *h * 3);
+    int bands[3] = {1, 2, 3};
+    if (ds->RasterIO(GF_Read, 0, 0, *w, *h, rgb.data(), *w, *h, GDT_Byte, 3, bands, 3, GSpacing(*w) * 3, 1, nullptr) !=
+        CE_None)
+      rgb.clear();
+  }
+  if (ds) GDALClose(ds);
+  VSIUnlink(path.c_str());
+  return rgb;
+}
+
+// preview.png in bands deflated on their own: a real decoder reads the
+// assembly back to the same pixels for any split, and a band's bytes depend
+// on its rows only (what lets --update keep it), kept through pack/unpack.
+TEST(PreviewImage, PngBandsDecodeToTheSameRgbAndDependOnTheirRowsOnly) {
+  const int w = 43, h = 31;
+  std::vector<uint8_t> rgb(std::size_t(w) * h * 3);
+  uint32_t s = 777;
+  for (uint8_t& b : rgb) b = uint8_t((s = s * 1664525u + 1013904223u) >> 24);
+  auto assemble = [&](const std::vector<int>& cuts, std::vector<PngBand>* bands) {
+    std::string png = pngHead(w, h);
+    uint32_t adler = 1;
+    int y = 0;
+    for (int rows : cuts) {
+      PngBand band;
+      EXPECT_TRUE(encodePngBand(rgb.data() + std::size_t(y) * w * 3, w, rows, &band).isOk());
+      EXPECT_EQ(band.rows, rows);
+      adler = combinePngAdler(adler, band);
+      png += band.idat;
+      if (bands) bands->push_back(band);
+      y += rows;
+    }
+    EXPECT_EQ(y, h);
+    return png + pngTail(adler);
+  };
+  for (const std::vector<int>& cuts : {std::vector<int>{31}, {1, 30}, {10, 10, 11}, {5, 1, 25}}) {
+    int dw = 0, dh = 0;
+    EXPECT_EQ(decodeWithGdal(assemble(cuts, nullptr), &dw, &dh), rgb) << cuts.size() << " bands";
+    EXPECT_EQ(dw, w);
+    EXPECT_EQ(dh, h);
+  }
+  std::vector<PngBand> before;
+  const std::string png = assemble({10, 10, 11}, &before);
+  // Other rows in the first band: the others' bytes are the same.
+  for (std::size_t k = 0; k < std::size_t(w) * 3 * 10; ++k) rgb[k] ^= 0x5a;
+  std::vector<PngBand> after;
+  const std::string changed = assemble({10, 10, 11}, &after);
+  EXPECT_NE(after[0].idat, before[0].idat);
+  EXPECT_EQ(after[1].idat, before[1].idat);
+  EXPECT_EQ(after[2].idat, before[2].idat);
+  EXPECT_NE(changed, png);
+  PngBand back;
+  ASSERT_TRUE(unpackPngBand(packPngBand(after[1]), &back));
+  EXPECT_EQ(back.idat, after[1].idat);
+  EXPECT_EQ(back.adler, after[1].adler);
+  EXPECT_EQ(back.rawBytes, after[1].rawBytes);
+  EXPECT_EQ(back.rows, 10);
+  std::string damaged = packPngBand(after[1]);
+  damaged.back() ^= 1;
+  EXPECT_FALSE(unpackPngBand(damaged, &back));
+}
+
 TEST(PreviewImage, PngRefusesAnImageSmallerThanItsSize) {
   std::string png;
   const Status st = encodePng(std::vector<uint8_t>(10, 0), 4, 4, &png);

@@ -78,6 +78,32 @@ class PngRowEncoder {
   Status status_;
 };
 
+// preview.png as the runs write it: bands of rows, each band's rows (Sub
+// filter) deflated on their own (zlib level 1, ended by a sync flush, so a
+// band's bytes depend on its rows alone) in one IDAT chunk of its own, so
+// that a band whose rows did not change is kept as it is by --update: the
+// file's bytes are the same whichever bands were kept.
+//
+//   pngHead(w, h) + band 1 .idat + ... + band n .idat + pngTail(adler)
+//
+// is a valid PNG of w x h pixels when the bands' rows add up to h; `adler`
+// is combinePngAdler over the bands in order, from 1.
+struct PngBand {
+  int rows = 0;           // rows of the band
+  std::string idat;       // its IDAT chunk (length, type, data, CRC)
+  uint32_t adler = 1;     // adler32 of its filtered rows
+  uint64_t rawBytes = 0;  // their length: rows * (1 + width * 3)
+};
+// Encodes `rows` rows of `width` RGB pixels (north first). kRuntime on failure.
+Status encodePngBand(const uint8_t* rgb, int width, int rows, PngBand* band);
+std::string pngHead(int width, int height);  // signature, IHDR and the zlib header's IDAT chunk
+uint32_t combinePngAdler(uint32_t adler, const PngBand& next);
+std::string pngTail(uint32_t adler);  // the final deflate block, the adler32, IEND
+// A band as DIR/.landmesh/preview keeps it (with a checksum), and read back
+// (false when damaged).
+std::string packPngBand(const PngBand& band);
+bool unpackPngBand(const std::string& bytes, PngBand* band);
+
 // Encodes an RGB image (row-major, 3 bytes a pixel) as PNG: PngRowEncoder
 // over the whole image. kRuntime on failure.
 Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png);
