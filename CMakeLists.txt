@@ -36,7 +36,7 @@ add_library(landmesh_lib STATIC ${LANDMESH_SOURCES})
 target_include_directories(landmesh_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(landmesh_lib PUBLIC LANDMESH_VERSION="${PROJECT_VERSION}")
 target_compile_options(landmesh_lib PRIVATE -Wall -Wextra)
-target_link_libraries(landmesh_lib PUBLIC GDAL::GDAL TBB::tbb PkgConfig::TURBOJPEG PkgConfig::ZSTD PNG::PNG ZLIB::ZLIB
+target_link_libraries(landmesh_lib PUBLIC GDAL::GDAL TBB::tbb PkgConfig::TURBOJPEG PkgConfig::ZSTD ZLIB::ZLIB
                                           nlohmann_json::nlohmann_json)
 target_link_libraries(landmesh_lib PRIVATE PROJ::proj)
 landmesh_sanitize(landmesh_lib)

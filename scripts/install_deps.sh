@@ -3,7 +3,7 @@
 # nothing when everything is already there.
 set -euo pipefail
 packages=(build-essential cmake ninja-build ccache pkg-config
-  libgdal-dev libtbb-dev libturbojpeg0-dev libzstd-dev libpng-dev zlib1g-dev libgtest-dev
+  libgdal-dev libtbb-dev libturbojpeg0-dev libzstd-dev zlib1g-dev libgtest-dev
   libcli11-dev nlohmann-json3-dev libmeshoptimizer-dev libproj-dev proj-data)
 missing=()
 for p in "${packages[@]}"; do

@@ -1,9 +1,6 @@
 #include "landmesh/io/preview_image.hpp"
 
-#include <png.h>
 #include <zlib.h>
-
-#include <csetjmp>
 
 #include <algorithm>
 #include <cmath>
@@ -96,93 +93,11 @@ bool decodePatch(const std::string& bytes, PreviewPatch* p) {
   return true;
 }
 
-namespace {
-
-// No exception may cross libpng's C frames: a failed append becomes a
-// libpng error (its longjmp leaves from here, where nothing needs a destructor).
-void appendPng(png_structp png, png_bytep data, png_size_t n) {
-  bool failed = false;
-  try {
-    static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
-  } catch (...) {
-    failed = true;
-  }
-  if (failed) png_error(png, "out of memory");
-}
-void flushPng(png_structp) {}
-void quietPngWarning(png_structp, png_const_charp) {}
-
-}  // namespace
-
 std::pair<int, int> previewRows(const PreviewGrid& grid, double ymin, double ymax) {
   auto firstAtOrAbove = [&](double v) { return static_cast<int>(std::ceil(v / grid.pixel - 0.5)); };
   const int y0 = std::max(0, firstAtOrAbove(grid.heightMetres - ymax));
   const int y1 = std::min(grid.height, firstAtOrAbove(grid.heightMetres - ymin));
   return {y0, std::max(y0, y1)};
-}
-
-// libpng with one filter for every row (Sub: each byte less the one of the
-// pixel before) and zlib level 1: an aerial picture compresses about as well
-// with Sub alone as with the best of all five filters per row (what GDAL's
-// PNG driver tries), in less time. libpng reports errors by
-// longjmp to the setjmp of the call under way; no C++ object with a
-// destructor lives in between.
-PngRowEncoder::~PngRowEncoder() {
-  png_structp p = static_cast<png_structp>(png_);
-  png_infop i = static_cast<png_infop>(info_);
-  if (p) png_destroy_write_struct(&p, i ? &i : nullptr);
-}
-
-Status PngRowEncoder::fail(const std::string& why) {
-  status_ = Status::runtime("PNG encoding failed: " + why);
-  return status_;
-}
-
-Status PngRowEncoder::begin(int width, int height) {
-  if (png_) return fail("begun twice");
-  if (width < 1 || height < 1) return fail("an image of " + std::to_string(width) + " x " + std::to_string(height));
-  width_ = width, height_ = height, added_ = 0;
-  bytes_.clear();
-  png_structp p = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, quietPngWarning);
-  png_ = p;
-  info_ = p ? png_create_info_struct(p) : nullptr;
-  if (!info_) return fail("libpng could not start");
-  png_infop info = static_cast<png_infop>(info_);
-  if (setjmp(png_jmpbuf(p))) return fail("libpng");
-  png_set_write_fn(p, &bytes_, appendPng, flushPng);
-  png_set_IHDR(p, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_filter(p, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-  png_set_compression_level(p, 1);
-  png_write_info(p, info);
-  return Status::ok();
-}
-
-Status PngRowEncoder::addRows(const uint8_t* rgb, int count) {
-  if (!status_.isOk()) return status_;
-  if (!png_ || count < 0 || count > height_ - added_) return fail("rows beyond the image's " + std::to_string(height_));
-  png_structp p = static_cast<png_structp>(png_);
-  if (setjmp(png_jmpbuf(p))) return fail("libpng");
-  for (int j = 0; j < count; ++j) png_write_row(p, const_cast<png_bytep>(rgb + std::size_t(j) * std::size_t(width_) * 3));
-  added_ += count;
-  return Status::ok();
-}
-
-void PngRowEncoder::takeBytes(std::string* out) {
-  out->clear();
-  std::swap(*out, bytes_);
-}
-
-Status PngRowEncoder::finish(std::string* png) {
-  if (!status_.isOk()) return status_;
-  if (!png_ || added_ != height_)
-    return fail(std::to_string(added_) + " of the image's " + std::to_string(height_) + " rows given");
-  png_structp p = static_cast<png_structp>(png_);
-  if (setjmp(png_jmpbuf(p))) return fail("libpng");
-  png_write_end(p, nullptr);
-  *png = std::move(bytes_);
-  bytes_.clear();
-  return Status::ok();
 }
 
 namespace {
@@ -288,10 +203,10 @@ Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::st
   if (width < 1 || height < 1 || rgb.size() < std::size_t(width) * std::size_t(height) * 3)
     return Status::runtime("PNG encoding failed: the image is smaller than " + std::to_string(width) + " x " +
                            std::to_string(height) + " RGB pixels");
-  PngRowEncoder e;
-  LANDMESH_RETURN_IF_ERROR(e.begin(width, height));
-  LANDMESH_RETURN_IF_ERROR(e.addRows(rgb.data(), height));
-  return e.finish(png);
+  PngBand band;
+  LANDMESH_RETURN_IF_ERROR(encodePngBand(rgb.data(), width, height, &band));
+  *png = pngHead(width, height) + band.idat + pngTail(combinePngAdler(1, band));
+  return Status::ok();
 }
 
 }  // namespace landmesh

@@ -583,7 +583,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   // The inputs' stored blocks, kept once every tile is made from them.
   forgetInputBlocks(ctx.outDir);
   InputBlocks blocks;
-  LANDMESH_RETURN_IF_ERROR(hashInputBlocks(ctx, &blocks));
+  hashInputBlocks(ctx, &blocks);
   const std::vector<int64_t> toCompute =
       tilesToCompute(ctx.plan, finished, config.formats.tiles3d, ctx.streamsByColumns());
 

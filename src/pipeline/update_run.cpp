@@ -116,11 +116,10 @@ bool comparable(const StoredBlocks& a, const StoredBlocks& b) {
 
 }  // namespace
 
-Status hashInputBlocks(const RunContext& ctx, InputBlocks* out) {
+void hashInputBlocks(const RunContext& ctx, InputBlocks* out) {
   *out = InputBlocks();
-  LANDMESH_RETURN_IF_ERROR(hashStoredBlocks(ctx.dsm.path, "--dsm", 1, &out->dsm));
-  if (ctx.ortho) LANDMESH_RETURN_IF_ERROR(hashStoredBlocks(ctx.ortho->path, "--ortho", 3, &out->ortho));
-  return Status::ok();
+  if (!hashStoredBlocks(ctx.dsm.path, "--dsm", 1, &out->dsm).isOk()) out->dsm = StoredBlocks();
+  if (ctx.ortho && !hashStoredBlocks(ctx.ortho->path, "--ortho", 3, &out->ortho).isOk()) out->ortho = StoredBlocks();
 }
 
 Status writeInputBlocks(const RunContext& ctx, const InputBlocks& blocks) {
@@ -456,7 +455,7 @@ Status runUpdate(const RunConfig& config, RunOutcome* outcome) {
   // Which tiles' inputs may have changed, from the inputs' stored blocks.
   const auto hashStart = std::chrono::steady_clock::now();
   InputBlocks blocksNow;
-  LANDMESH_RETURN_IF_ERROR(hashInputBlocks(ctx, &blocksNow));
+  hashInputBlocks(ctx, &blocksNow);
   const std::vector<char> toHash = tilesToHash(ctx, readInputBlocks(ctx.outDir), blocksNow, records);
   // From here the folder is being changed: without report.json it no longer
   // looks finished until the update is complete, and without blocks.json

@@ -63,8 +63,10 @@ Status writeInputGrids(const RunContext& ctx);
 struct InputBlocks {
   StoredBlocks dsm, ortho;
 };
-// Hashes them (reads both files once, without decoding). kRuntime naming the file.
-Status hashInputBlocks(const RunContext& ctx, InputBlocks* out);
+// Hashes them (reads both files once, without decoding). A file whose
+// blocks cannot all be read (truncated, damaged) is left unusable instead:
+// the tiles that read its damaged blocks then fail by name, as in any run.
+void hashInputBlocks(const RunContext& ctx, InputBlocks* out);
 // DIR/.landmesh/blocks.json: written once every tile was made from the
 // inputs `blocks` describes (kRuntime naming it), removed before a run or
 // an update writes any tile, read back (unusable when absent or damaged).

@@ -43,34 +43,6 @@ TEST(PreviewImage, PngDecodesToTheSameRgb) {
   EXPECT_EQ(back, rgb);
 }
 
-// The run feeds preview.png a band of rows at a time as tile rows finish:
-// any split of the rows gives the bytes of the whole image at once.
-TEST(PreviewImage, PngRowsInBandsGiveTheSameBytes) {
-  const int w = 41, h = 29;
-  std::vector<uint8_t> rgb(std::size_t(w) * h * 3);
-  for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = uint8_t((i * 2654435761u) >> 13);
-  std::string whole;
-  ASSERT_TRUE(encodePng(rgb, w, h, &whole).isOk());
-  for (int band : {1, 3, 7, 28}) {
-    PngRowEncoder e;
-    ASSERT_TRUE(e.begin(w, h).isOk());
-    for (int y = 0; y < h; y += band)
-      ASSERT_TRUE(e.addRows(rgb.data() + std::size_t(y) * w * 3, std::min(band, h - y)).isOk());
-    std::string png;
-    ASSERT_TRUE(e.finish(&png).isOk());
-    EXPECT_TRUE(png == whole) << "bands of " << band;
-  }
-  // Too many rows, or too few at the end: refused.
-  PngRowEncoder over;
-  ASSERT_TRUE(over.begin(w, h).isOk());
-  EXPECT_FALSE(over.addRows(rgb.data(), h + 1).isOk());
-  PngRowEncoder under;
-  ASSERT_TRUE(under.begin(w, h).isOk());
-  ASSERT_TRUE(under.addRows(rgb.data(), h - 1).isOk());
-  std::string png;
-  EXPECT_FALSE(under.finish(&png).isOk());
-}
-
 // Decodes a PNG with GDAL's PNG driver (libpng underneath) into RGB.
 std::vector<uint8_t> decodeWithGdal(std::string png, int* w, int* h) {
   GDALAllRegister();

@@ -2,7 +2,7 @@
 // people who would rather look than read. Each tile paints its own patch
 // (the preview pixels whose centres lie in its core) right after it is
 // written; the run composes and encodes the patches a tile row at a time
-// as the rows finish (PngRowEncoder), so memory stays bounded (the picture
+// as the rows finish (PngBand), so memory stays bounded (the picture
 // is at most kPreviewMaxSide pixels on its long side, one band of it in
 // memory) and a resumed run can reuse the patches of the tiles it skips.
 #pragma once
@@ -50,34 +50,6 @@ bool decodePatch(const std::string& bytes, PreviewPatch* patch);
 // (metres of the raster frame): a patch's rows for a core of that extent.
 std::pair<int, int> previewRows(const PreviewGrid& grid, double ymin, double ymax);
 
-// A PNG (RGB, 8 bits) encoded row by row into memory with libpng, one
-// filter (Sub) for every row at zlib level 1: the same bytes however the
-// rows are split among the calls. kRuntime on failure; after a failure
-// every later call fails too.
-class PngRowEncoder {
- public:
-  PngRowEncoder() = default;
-  PngRowEncoder(const PngRowEncoder&) = delete;
-  PngRowEncoder& operator=(const PngRowEncoder&) = delete;
-  ~PngRowEncoder();
-  Status begin(int width, int height);
-  // `count` rows of width * 3 bytes, north first; no more than are left.
-  Status addRows(const uint8_t* rgb, int count);
-  // The file's bytes made so far, moved into `out` (the encoder keeps none
-  // of them): a long image can go to a file as it is encoded.
-  void takeBytes(std::string* out);
-  // Once every row is in: the file's (remaining) bytes.
-  Status finish(std::string* png);
-
- private:
-  Status fail(const std::string& why);
-  void* png_ = nullptr;   // png_structp (png.h stays out of this header)
-  void* info_ = nullptr;  // png_infop
-  int width_ = 0, height_ = 0, added_ = 0;
-  std::string bytes_;
-  Status status_;
-};
-
 // preview.png as the runs write it: bands of rows, each band's rows (Sub
 // filter) deflated on their own (zlib level 1, ended by a sync flush, so a
 // band's bytes depend on its rows alone) in one IDAT chunk of its own, so
@@ -104,8 +76,8 @@ std::string pngTail(uint32_t adler);  // the final deflate block, the adler32, I
 std::string packPngBand(const PngBand& band);
 bool unpackPngBand(const std::string& bytes, PngBand* band);
 
-// Encodes an RGB image (row-major, 3 bytes a pixel) as PNG: PngRowEncoder
-// over the whole image. kRuntime on failure.
+// Encodes an RGB image (row-major, 3 bytes a pixel) as PNG: one PngBand of
+// every row. kRuntime on failure.
 Status encodePng(const std::vector<uint8_t>& rgb, int width, int height, std::string* png);
 
 }  // namespace landmesh
