@@ -6,11 +6,17 @@
 // run at all) exits 2 with one line and leaves the folder as it was.
 #include <gdal.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
+#include <sstream>
+#include <thread>
 
 #include "landmesh/synth/town_generator.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
@@ -203,6 +209,70 @@ TEST(Update, ChangesAtTheEdgeOfATilesReadsAreFound) {
   u = updateMatchesAFreshRun("edge_ortho", "", true, 130, orthoRow, &leaves, 3, shifted);
   EXPECT_FALSE(listed(u, "inputs").empty()) << u.dump();
   EXPECT_LT(u.at("tiles_hashed").get<int>(), 20) << u.dump();
+}
+
+// Starts landmesh with `args` (split on spaces), stderr to `errPath`; its pid.
+pid_t spawn(const std::string& args, const std::string& errPath) {
+  std::vector<std::string> parts{LANDMESH_BINARY};
+  std::stringstream in(args);
+  for (std::string a; in >> a;) parts.push_back(a);
+  pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& p : parts) argv.push_back(p.data());
+    argv.push_back(nullptr);
+    if (!freopen(errPath.c_str(), "w", stderr)) _exit(126);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// An update killed (SIGKILL) or stopped (SIGTERM) at any moment leaves a
+// folder that does not look finished, and the next --update completes it
+// to the bytes of a fresh run on the new inputs.
+TEST(Update, AnInterruptedUpdateIsCompletedByTheNext) {
+  const fs::path work = test::tempDir("update_interrupted");
+  const fs::path dsm = work / "dsm.tif", ortho = townScene() / "ortho.tif";
+  fs::copy_file(townScene() / "dsm.tif", dsm);
+  fs::create_directories(work / "base");
+  const fs::path base = work / "base" / "town";
+  ASSERT_EQ(test::runLandmesh(runArgs(dsm, ortho, base)).exitCode, 0);
+  changeBlock(dsm, 100, 90, 400, 4.0);  // most of the tiles
+  fs::create_directories(work / "fresh");
+  ASSERT_EQ(test::runLandmesh(runArgs(dsm, ortho, work / "fresh" / "town")).exitCode, 0);
+  const Files expected = outputs(work / "fresh" / "town"), before = outputs(base);
+  std::mt19937 rng(28);
+  for (int trial = 0; trial < 4; ++trial) {
+    const std::string what = "trial " + std::to_string(trial);
+    const fs::path dir = work / ("t" + std::to_string(trial));
+    fs::create_directories(dir);
+    const fs::path out = dir / "town";
+    fs::copy(base, out, fs::copy_options::recursive);
+    const int signal = trial == 3 ? SIGTERM : SIGKILL;
+    const fs::path err = dir / "stderr.txt";
+    pid_t pid = spawn(runArgs(dsm, ortho, out, " --update"), err.string());
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(20, 400)(rng)));
+    kill(pid, signal);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const bool stopped = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0);
+    // Stopped before it changed anything (or after its last file), the
+    // folder is a finished run, of the old inputs (or the new); else it
+    // has no report.json.
+    if (stopped && fs::exists(out / "report.json")) {
+      const Files now = outputs(out);
+      EXPECT_TRUE(now == before || now == expected) << what << ": an interrupted update looks finished";
+    }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGTERM)
+      EXPECT_NE(test::readText(err).find("--update completes it"), std::string::npos) << test::readText(err);
+    auto again = test::runLandmesh(runArgs(dsm, ortho, out, " --update"));
+    ASSERT_EQ(again.exitCode, 0) << what << ": " << again.err;
+    const Files got = outputs(out);
+    EXPECT_EQ(got.size(), expected.size()) << what;
+    for (const auto& [name, bytes] : expected)
+      EXPECT_TRUE(got.count(name) && got.at(name) == bytes) << what << ": " << name << " differs from a fresh run";
+  }
 }
 
 TEST(Update, NothingChangedWritesNothing) {
