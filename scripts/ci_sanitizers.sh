@@ -9,7 +9,8 @@
 #      Debian's source of the installed version (scripts/build_tsan_tbb.sh,
 #      into build-tsan-tbb, reused when present): the pipeline and
 #      end-to-end tests, which run the oneTBB flow graph with 2 threads
-#      (RunEndToEnd*:SeamBoard*:Tileset*: the 3D Tiles levels too). With Debian's uninstrumented libtbb TSan
+#      (RunEndToEnd*:SeamBoard*:Tileset*: the 3D Tiles levels too; Update*: the
+#      update rounds; one globe placement: PROJ from the worker threads). With Debian's uninstrumented libtbb TSan
 #      cannot see the happens-before of oneTBB's task hand-off and reports
 #      races on every message passed through the graph.
 #   3. libFuzzer (build-fuzz, clang 14, ASan + UBSan): tile_fuzzer for
@@ -72,7 +73,7 @@ if [[ " $steps " == *" asan "* ]]; then
 fi
 
 if [[ " $steps " == *" tsan "* ]]; then
-  begin "TSan: build-tsan, landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*:Tileset*'"
+  begin "TSan: build-tsan, landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*:Tileset*:Update*:GlobePlacement.UtmWithEgm96Over100Km'"
   tbb_status=0
   run bash scripts/build_tsan_tbb.sh build-tsan-tbb || tbb_status=$?
   if [ "$tbb_status" -eq 77 ]; then
@@ -89,7 +90,7 @@ if [[ " $steps " == *" tsan "* ]]; then
     # turns address randomisation off for this process only.
     tsan_prefix=()
     if setarch "$(uname -m)" -R true 2>/dev/null; then tsan_prefix=(setarch "$(uname -m)" -R); fi
-    run "${tsan_prefix[@]}" build-tsan/tests/landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*:Tileset*'
+    run "${tsan_prefix[@]}" build-tsan/tests/landmesh_tests --gtest_filter='RunEndToEnd*:SeamBoard*:Tileset*:Update*:GlobePlacement.UtmWithEgm96Over100Km'
     unset TSAN_OPTIONS
     finish "TSan"
   fi
