@@ -21,6 +21,7 @@
 #include "landmesh/synth/town_generator.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
 #include "test_support.hpp"
+#include "town_scene.hpp"
 
 namespace landmesh {
 namespace {
@@ -29,16 +30,7 @@ namespace fs = std::filesystem;
 
 // A small synthetic town (DSM + ortho) shared by the tests of this file.
 const fs::path& townScene() {
-  static const fs::path dir = [] {
-    fs::path d = test::tempDir("robust_scene");
-    TownOptions o;
-    o.width = 900;
-    o.height = 700;
-    o.seed = 5;
-    o.holeFraction = 0.01;
-    EXPECT_TRUE(writeTownGeoTiffs(o, (d / "dsm.tif").string(), (d / "ortho.tif").string()).isOk());
-    return d;
-  }();
+  static const fs::path dir = test::writeTownScene("robust_scene", 900, 700, 5, 0.01);
   return dir;
 }
 

@@ -20,6 +20,7 @@
 #include "landmesh/io/run_lock.hpp"
 #include "landmesh/synth/town_generator.hpp"
 #include "test_support.hpp"
+#include "town_scene.hpp"
 
 namespace landmesh {
 namespace {
@@ -27,16 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path& scene() {
-  static const fs::path dir = [] {
-    fs::path d = test::tempDir("shard_scene");
-    TownOptions o;
-    o.width = 900;
-    o.height = 700;
-    o.seed = 5;
-    o.holeFraction = 0.01;
-    EXPECT_TRUE(writeTownGeoTiffs(o, (d / "dsm.tif").string(), (d / "ortho.tif").string()).isOk());
-    return d;
-  }();
+  static const fs::path dir = test::writeTownScene("shard_scene", 900, 700, 5, 0.01);
   return dir;
 }
 

@@ -21,6 +21,7 @@
 #include "landmesh/synth/town_generator.hpp"
 #include "landmesh/tiling/tile_plan.hpp"
 #include "test_support.hpp"
+#include "town_scene.hpp"
 
 namespace landmesh {
 namespace {
@@ -29,15 +30,7 @@ namespace fs = std::filesystem;
 
 // 640 x 512 pixels: 5 x 4 tiles of 128.
 const fs::path& townScene() {
-  static const fs::path dir = [] {
-    fs::path d = test::tempDir("update_scene");
-    TownOptions o;
-    o.width = 640;
-    o.height = 512;
-    o.seed = 7;
-    EXPECT_TRUE(writeTownGeoTiffs(o, (d / "dsm.tif").string(), (d / "ortho.tif").string()).isOk());
-    return d;
-  }();
+  static const fs::path dir = test::writeTownScene("update_scene", 640, 512, 7);
   return dir;
 }
 
