@@ -73,6 +73,24 @@ inline CommandResult runLandmesh(const std::string& args) {
   return r;
 }
 
+// Starts the landmesh binary with `args` (split on spaces) without waiting
+// for it, its stderr to `errPath` (/dev/null when empty); its pid.
+inline pid_t spawnLandmesh(const std::string& args, const std::string& errPath = "") {
+  std::vector<std::string> parts{LANDMESH_BINARY};
+  std::stringstream in(args);
+  for (std::string a; in >> a;) parts.push_back(a);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& p : parts) argv.push_back(p.data());
+    argv.push_back(nullptr);
+    if (!freopen(errPath.empty() ? "/dev/null" : errPath.c_str(), "w", stderr)) _exit(126);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
 // Every regular file under `dir` (relative path -> bytes), skipping names in `skip`.
 inline std::vector<std::pair<std::string, std::string>> folderFiles(const std::filesystem::path& dir,
                                                                       const std::vector<std::string>& skip) {

@@ -12,9 +12,9 @@
 #include "landmesh/simplify/paper_simplify.hpp"
 
 #include <algorithm>
-#include <ctime>
 #include <limits>
 
+#include "landmesh/core/thread_clock.hpp"
 #include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/simplify/collapse_cost.hpp"
 #include "landmesh/simplify/collapse_heap.hpp"
@@ -23,15 +23,6 @@
 #include "landmesh/simplify/vertical_check.hpp"
 
 namespace landmesh {
-namespace {
-
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-}  // namespace
 
 std::vector<PaperStage> planPaperStages(const SimplifyOptions& options) {
   std::vector<PaperStage> stages;

@@ -27,10 +27,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <ctime>
 #include <optional>
 #include <vector>
 
+#include "landmesh/core/thread_clock.hpp"
 #include "landmesh/core/triangle_raster.hpp"
 #include "landmesh/grid/grid_mesh.hpp"
 #include "landmesh/simplify/collapse_cost.hpp"
@@ -47,12 +47,6 @@
 
 namespace landmesh {
 namespace {
-
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
 
 // Thread CPU seconds, added to the phase a lap closes.
 class PhaseClock {

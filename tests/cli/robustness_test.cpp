@@ -56,24 +56,6 @@ const std::map<std::string, std::string>& reference() {
   return ref;
 }
 
-// Starts landmesh with `args` (split on spaces) and returns its pid; its
-// stderr goes to `errPath` (/dev/null when empty).
-pid_t spawn(const std::string& args, const std::string& errPath = "") {
-  std::vector<std::string> parts{LANDMESH_BINARY};
-  std::stringstream in(args);
-  for (std::string a; in >> a;) parts.push_back(a);
-  pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (auto& p : parts) argv.push_back(p.data());
-    argv.push_back(nullptr);
-    if (!freopen(errPath.empty() ? "/dev/null" : errPath.c_str(), "w", stderr)) _exit(126);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 // The tiles of the reference run (its plan: 900 x 700 at tile size 128).
 constexpr int kReferenceTiles = 8 * 6;
 
@@ -103,7 +85,7 @@ TEST(Robustness, KilledRunsResumeToTheSameBytesAndNeverLookFinished) {
     // the report are written, or after the run ended).
     const int after = std::uniform_int_distribution<int>(0, kReferenceTiles)(rng);
     whileTilesLeft += after < kReferenceTiles;
-    pid_t pid = spawn(runArgs(out));
+    pid_t pid = test::spawnLandmesh(runArgs(out));
     const bool running = waitForFinishedTiles(out, after, pid);
     int status = 0;
     if (running) {
@@ -158,7 +140,7 @@ TEST(Robustness, SignalledRunsStopCleanlyAndResumeToTheSameBytes) {
     // the moment the run has its folder: a signal before the process has
     // set up its handlers ends it like any program.)
     const int after = std::uniform_int_distribution<int>(0, kReferenceTiles / 3)(rng);
-    pid_t pid = spawn(runArgs(out), err.string());
+    pid_t pid = test::spawnLandmesh(runArgs(out), err.string());
     ASSERT_TRUE(waitForFinishedTiles(out, after, pid)) << what << ": the run ended before it was signalled";
     kill(pid, signal);
     const auto signalled = std::chrono::steady_clock::now();

@@ -77,22 +77,6 @@ const Reference& reference() {
   return ref;
 }
 
-pid_t spawn(const std::string& args) {
-  std::vector<std::string> parts{LANDMESH_BINARY};
-  std::stringstream in(args);
-  for (std::string a; in >> a;) parts.push_back(a);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (auto& p : parts) argv.push_back(p.data());
-    argv.push_back(nullptr);
-    if (!freopen("/dev/null", "w", stderr)) _exit(126);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 int waitExit(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
@@ -145,7 +129,7 @@ TEST(ShardRun, ShardsInAnyOrderOrAllAtOnceGiveTheOneMachineBytes) {
   for (int n : {4, 7}) {
     const fs::path out = test::tempDir("shard_concurrent_" + std::to_string(n)) / "out";
     std::vector<pid_t> pids;
-    for (int k = 0; k < n; ++k) pids.push_back(spawn(shardArgs(out, k, n)));
+    for (int k = 0; k < n; ++k) pids.push_back(test::spawnLandmesh(shardArgs(out, k, n)));
     for (pid_t pid : pids) ASSERT_EQ(waitExit(pid), 0);
     const auto f = test::runLandmesh("finish --quiet --out " + out.string());
     ASSERT_EQ(f.exitCode, 0) << f.err;
@@ -206,7 +190,7 @@ TEST(ShardRun, AKilledShardResumesToTheSameBytes) {
   for (int trial = 0; trial < 5; ++trial) {
     const fs::path out = test::tempDir("shard_kill_" + std::to_string(trial)) / "out";
     fs::copy(base, out, fs::copy_options::recursive);
-    const pid_t pid = spawn(shardArgs(out, 2, 4) + " --resume");
+    const pid_t pid = test::spawnLandmesh(shardArgs(out, 2, 4) + " --resume");
     std::this_thread::sleep_for(std::chrono::duration<double>(std::uniform_real_distribution<double>(0.05, 0.9)(rng) * seconds));
     kill(pid, SIGKILL);
     killed += waitExit(pid) == -1;
@@ -244,7 +228,7 @@ TEST(ShardRun, AFinishedShardDoesNothingAndASecondCopyOfARunningOneIsRefused) {
   EXPECT_EQ(fs::last_write_time(out / ".landmesh" / "shards" / "0" / "state.json"), stamp);
   EXPECT_EQ(fs::last_write_time(out / "tiles" / "0_0.obj"), tile);
 
-  const pid_t first = spawn(shardArgs(out, 1, 4));
+  const pid_t first = test::spawnLandmesh(shardArgs(out, 1, 4));
   ASSERT_TRUE(waitForLock(out / ".landmesh" / "shards" / "1" / "lock"));
   const auto twin = test::runLandmesh(shardArgs(out, 1, 4));
   expectOneLine(twin, 2, "shard 1 is already running (pid " + std::to_string(first) + " on host " + hostName() + ")",
@@ -268,7 +252,7 @@ TEST(ShardRun, AFinishedShardDoesNothingAndASecondCopyOfARunningOneIsRefused) {
 
   // Two one-machine runs into one folder: the second is refused, naming the first.
   const fs::path single = test::tempDir("shard_twice_single") / "out";
-  const pid_t run = spawn(runArgs(single));
+  const pid_t run = test::spawnLandmesh(runArgs(single));
   ASSERT_TRUE(waitForLock(single / ".landmesh" / "lock"));
   expectOneLine(test::runLandmesh(runArgs(single)), 2,
                 "another landmesh process (pid " + std::to_string(run) + " on host " + hostName() + ")",

@@ -204,23 +204,6 @@ TEST(Update, ChangesAtTheEdgeOfATilesReadsAreFound) {
   EXPECT_LT(u.at("tiles_hashed").get<int>(), 20) << u.dump();
 }
 
-// Starts landmesh with `args` (split on spaces), stderr to `errPath`; its pid.
-pid_t spawn(const std::string& args, const std::string& errPath) {
-  std::vector<std::string> parts{LANDMESH_BINARY};
-  std::stringstream in(args);
-  for (std::string a; in >> a;) parts.push_back(a);
-  pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (auto& p : parts) argv.push_back(p.data());
-    argv.push_back(nullptr);
-    if (!freopen(errPath.c_str(), "w", stderr)) _exit(126);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 // An update killed (SIGKILL) or stopped (SIGTERM) at any moment leaves a
 // folder that does not look finished, and the next --update completes it
 // to the bytes of a fresh run on the new inputs.
@@ -244,7 +227,7 @@ TEST(Update, AnInterruptedUpdateIsCompletedByTheNext) {
     fs::copy(base, out, fs::copy_options::recursive);
     const int signal = trial == 3 ? SIGTERM : SIGKILL;
     const fs::path err = dir / "stderr.txt";
-    pid_t pid = spawn(runArgs(dsm, ortho, out, " --update"), err.string());
+    pid_t pid = test::spawnLandmesh(runArgs(dsm, ortho, out, " --update"), err.string());
     std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(20, 400)(rng)));
     kill(pid, signal);
     int status = 0;
