@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -20,11 +21,39 @@ inline std::string sharedData(const std::string& relative) {
   return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
-// A fresh empty temporary folder for one test.
+// The folders tempDir made, removed when the test process ends, so that a
+// suite run leaves nothing in the temporary folder (runs and CI machines
+// share a disk). LANDMESH_KEEP_TEST_DIRS=1 keeps them for a look after a
+// failure. Only the process that made them removes them: a forked child
+// that exits normally must not delete its parent's folders.
+class TempDirs {
+ public:
+  void add(const std::filesystem::path& p) {
+    if (std::find(paths_.begin(), paths_.end(), p) == paths_.end()) paths_.push_back(p);
+  }
+  ~TempDirs() {
+    const char* keep = std::getenv("LANDMESH_KEEP_TEST_DIRS");
+    if (::getpid() != owner_ || (keep && std::string(keep) == "1")) return;
+    std::error_code ignored;
+    for (const auto& p : paths_) std::filesystem::remove_all(p, ignored);
+  }
+
+ private:
+  pid_t owner_ = ::getpid();
+  std::vector<std::filesystem::path> paths_;
+};
+
+inline TempDirs& tempDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+// A fresh empty temporary folder for one test, removed when the process ends.
 inline std::filesystem::path tempDir(const std::string& name) {
   auto p = std::filesystem::temp_directory_path() / ("landmesh_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
+  tempDirs().add(p);
   return p;
 }
 
