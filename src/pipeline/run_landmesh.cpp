@@ -37,6 +37,7 @@
 #include <unordered_map>
 
 #include "guarded_stage.hpp"
+#include "landmesh/pipeline/ratio_pass.hpp"
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/pipeline/lod_board.hpp"
 #include "landmesh/pipeline/manifest.hpp"
@@ -499,6 +500,8 @@ Status runShard(const RunConfig& config, RunOutcome* outcome) {
   oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
                                           static_cast<std::size_t>(threads));
   const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
+  // --ratio: the budget is the whole raster's, as in a one-machine run.
+  if (sharesRatioBudget(config)) shareRatioBudget(&ctx);
   // The levels of detail inside the shard's blocks (1 .. m); finish builds
   // the ones above from the pieces of the blocks' roots.
   LodLevels lod;
@@ -591,6 +594,7 @@ Status runLandmesh(const RunConfig& config, RunOutcome* outcome) {
   oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
                                           static_cast<std::size_t>(threads));
   const std::size_t tokens = static_cast<std::size_t>(config.denseTiles > 0 ? config.denseTiles : 2 * threads);
+  if (sharesRatioBudget(config)) shareRatioBudget(&ctx);
   LodLevels lod;
   if (config.formats.tiles3d) LANDMESH_RETURN_IF_ERROR(makeLodLevels(ctx, &lod));
   if (ctx.storeLodPieces) LANDMESH_RETURN_IF_ERROR(createLodRecords(ctx, fingerprint, &lod));

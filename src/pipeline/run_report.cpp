@@ -271,6 +271,11 @@ nlohmann::json buildReport(const RunContext& ctx, const RunTotals& totals, int t
   nlohmann::json stages = report["stage_thread_seconds"];
   report.erase("stage_thread_seconds");
   report["seconds"] = {{"total", seconds}, {"per_stage_thread_seconds", stages}};
+  // --ratio: how the budget was shared (ratio_budget.hpp).
+  if (!ctx.ratioBudget.tiles.empty()) {
+    report["ratio_budget"] = {{"bound_m", ctx.ratioBudget.bound}, {"triangles", ctx.ratioBudget.triangles}};
+    report["seconds"]["per_stage_thread_seconds"]["ratio_budget"] = ctx.ratioBudgetSeconds;
+  }
   report["peak_rss_mb"] = peakRssMb();
   report["tile_list"] = std::move(list);
   return report;

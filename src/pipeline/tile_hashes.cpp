@@ -26,6 +26,12 @@ uint64_t gridInputsHash(const HeightGrid& grid) {
 
 uint64_t withTextureHash(uint64_t gridHash, const std::vector<uint8_t>& rgb) { return combine(gridHash, hashOf(rgb)); }
 
+uint64_t withBudgetHash(uint64_t gridHash, const TileBudget& budget) {
+  uint64_t bound = 0;
+  std::memcpy(&bound, &budget.bound, sizeof bound);
+  return combine(combine(gridHash, static_cast<uint64_t>(budget.triangles)), bound);
+}
+
 uint64_t seamSideHash(const std::vector<SeamPoint>& side) {
   // Field by field: a struct's padding bytes are not part of its value.
   std::string bytes;
@@ -70,7 +76,7 @@ Status tileInputHash(const RunContext& ctx, TileReader& reader, TileKey key, uin
   tile.result.key = key;
   readStage(ctx, reader, tile);
   if (!tile.result.status.isOk()) return tile.result.status;
-  uint64_t h = gridInputsHash(tile.grid);
+  uint64_t h = tile.result.inputHash;  // the read stage's (with --ratio, the tile's share too)
   if (ctx.ortho) {
     const Rect core = ctx.coreGround(key);
     const auto [w, ht] = textureSize(*ctx.ortho, core);

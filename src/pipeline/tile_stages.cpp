@@ -91,6 +91,11 @@ bool RunContext::streamsByColumns() const {
   return plan.Nh < plan.Nw && tiled(dsm) && (!ortho || tiled(*ortho));
 }
 
+const TileBudget* RunContext::budgetOf(TileKey k) const {
+  if (ratioBudget.tiles.empty()) return nullptr;
+  return &ratioBudget.tiles[static_cast<std::size_t>(plan.indexOf(k))];
+}
+
 Rect RunContext::coreGround(TileKey k) const {
   const PixelRect c = plan.core(k);
   return {frame.edgeX(c.x0), frame.edgeY(c.y1), frame.edgeX(c.x1), frame.edgeY(c.y0)};
@@ -177,6 +182,10 @@ void readStage(const RunContext& ctx, TileReader& reader, DenseTile& tile) {
       ctx.config.simplify && so.colorWeight > 0 && so.method != SimplifyMethod::kGreedy && reader.hasOrtho();
   if (s.isOk() && wantColors) s = reader.readColors(window, &tile.grid);
   if (s.isOk()) tile.result.inputHash = gridInputsHash(tile.grid);
+  // --ratio: the tile's share of the budget is an input too (it moves
+  // when another tile's surface does).
+  if (const TileBudget* b = ctx.budgetOf(tile.result.key); s.isOk() && b)
+    tile.result.inputHash = withBudgetHash(tile.result.inputHash, *b);
   if (!s.isOk()) fail(tile.result, s);
 }
 
@@ -199,6 +208,10 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   options.ratioRegion = options.cutHoleCornersInside;  // the ratio counts what the tile keeps
   options.cutLines = options.cutHoleCornersInside;     // the cut stage cuts along the core's lines
   options.refitBorderHeights = true;  // the window border is overlap (cut away) or the raster's edge
+  if (const TileBudget* b = ctx.budgetOf(tile.result.key)) {
+    options.budgetTriangles = std::max<int64_t>(b->triangles, 1);
+    options.budgetBound = b->bound;
+  }
   tile.mesh = simplifyGrid(tile.grid, options);
 }
 
@@ -250,6 +263,8 @@ Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, Vertica
   // and the stitching touch nothing else).
   if (ctx.config.simplify && ctx.config.simplifyOptions.ratio <= 0) {
     refineToMaxError(*mesh, grid, core, ctx.config.simplifyOptions.maxError, true);
+  } else if (const TileBudget* b = ctx.config.simplify ? ctx.budgetOf(k) : nullptr) {
+    refineToMaxError(*mesh, grid, core, b->bound, true);  // --ratio: the seams to the tile's bound
   }
   if (error) *error = measureVerticalError(*mesh, grid, core);
   if (gridOut) *gridOut = std::move(grid);

@@ -13,6 +13,7 @@
 
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/pipeline/manifest.hpp"
+#include "landmesh/pipeline/ratio_pass.hpp"
 #include "landmesh/pipeline/shard_folder.hpp"
 #include "landmesh/pipeline/tile_hashes.hpp"
 #include "landmesh/pipeline/tiles_to_compute.hpp"
@@ -477,9 +478,16 @@ Status runUpdate(const RunConfig& config, RunOutcome* outcome) {
 
   UpdateLog log;
   std::vector<uint64_t> inputsNow;
-  LANDMESH_RETURN_IF_ERROR(hashTiles(ctx, toHash, records, &inputsNow));
+  // --ratio: every tile's share of the budget may move, whichever blocks
+  // changed: the budget again, and every tile hashed with its share.
+  std::vector<char> hashNow = toHash;
+  if (sharesRatioBudget(config)) {
+    shareRatioBudget(&ctx);
+    std::fill(hashNow.begin(), hashNow.end(), char{1});
+  }
+  LANDMESH_RETURN_IF_ERROR(hashTiles(ctx, hashNow, records, &inputsNow));
   log.hashSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - hashStart).count();
-  for (char h : toHash) log.hashed += h;
+  for (char h : hashNow) log.hashed += h;
 
   // Rounds: the tiles not up to date, written again; their neighbours stand
   // in with their stored sides.

@@ -499,6 +499,10 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
 
   for (uint32_t t = 0; t < nt; ++t) scan(t);
   const double limit = o_.bound - 1e-9;
+  const std::vector<double> noCurve;
+  const std::vector<double>& curve = o_.curveBounds ? *o_.curveBounds : noCurve;
+  stats_.curveTriangles.assign(curve.size(), -1);
+  std::size_t nextOnCurve = 0;
   while (!heap_.empty()) {
     const Entry top = heap_.front();
     if (top.stamp != stamp_[top.tri]) {
@@ -506,8 +510,11 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
       heap_.pop_back();
       continue;
     }
+    for (; nextOnCurve < curve.size() && top.err <= curve[nextOnCurve]; ++nextOnCurve)
+      stats_.curveTriangles[nextOnCurve] = int64_t(t_.size());
     if (top.err <= (int64_t(t_.size()) < o_.minTriangles ? kErrorFloor : limit)) break;
     if (o_.maxTriangles > 0 && int64_t(t_.size()) >= o_.maxTriangles) break;
+    if (o_.maxAddedTriangles > 0 && int64_t(t_.size()) - stats_.startTriangles >= o_.maxAddedTriangles) break;
     std::pop_heap(heap_.begin(), heap_.end());
     heap_.pop_back();
     const uint32_t pixel = cand_[top.tri];
@@ -520,6 +527,8 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   // The insertions stopped at a live entry on top (the largest of all) or
   // at an empty queue.
   stats_.maxError = heap_.empty() ? 0.0 : heap_.front().err;
+  for (; nextOnCurve < curve.size() && stats_.maxError <= curve[nextOnCurve]; ++nextOnCurve)
+    stats_.curveTriangles[nextOnCurve] = int64_t(t_.size());
 
   // Output: the used grid vertices in grid order.
   std::vector<uint32_t> gridVertexOfPix;

@@ -247,7 +247,9 @@ TileMesh simplify(const HeightGrid& grid, std::optional<TileMesh> given, Simplif
       }
     }
   }
-  s.target = opt.ratio > 0 ? static_cast<int64_t>(std::llround(opt.ratio * s.trianglesInRegion)) : 0;
+  s.target = opt.ratio <= 0            ? 0
+             : opt.budgetTriangles > 0 ? opt.budgetTriangles
+                                       : static_cast<int64_t>(std::llround(opt.ratio * s.trianglesInRegion));
   PhaseClock clock;
   if (opt.method == SimplifyMethod::kGreedy) {
     TileMesh out;

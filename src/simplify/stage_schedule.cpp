@@ -23,7 +23,9 @@ BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int heigh
           (options.bulkStage == BulkStage::kAlways ||
            (options.bulkStage == BulkStage::kAuto && int64_t(width) * height >= kBulkMinPixels));
   const bool ratio = options.ratio > 0;
-  p.bound = ratio ? kRatioBulkBound : options.maxError;
+  p.bound = !ratio                      ? options.maxError
+            : options.budgetBound > 0 ? kRatioBudgetBulkShare * options.budgetBound
+                                      : kRatioBulkBound;
   p.stepTolerance = greedyStepTolerance(p.bound);
   p.colorTolerance = useColor && ratio ? kRatioBulkColorTolerance : 0.0;
   return p;
@@ -36,7 +38,10 @@ StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound) {
     s.stages.push_back({ratio ? kInf : options.maxError, false, 0, 0});
     return s;
   }
-  if (ratio) {
+  const double budget = ratio ? options.budgetBound : 0.0;
+  if (budget > 0) {
+    s.stages.push_back({budget, true, 1, 0});
+  } else if (ratio) {
     for (double b = bulkBound > 0 ? bulkBound : kRatioFirstBound; b < kRatioLastBound; b *= 2)
       s.stages.push_back({b, true, 0, 0});
     s.stages.push_back({kInf, true, 0, 0});
@@ -51,9 +56,10 @@ StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound) {
     for (HeapStage& h : s.stages) h.flipRounds = h.bound == s.stages.back().bound ? 1 : 0;
   s.flipPassesPerRound = 1;
   s.flipMinGain = 0.01;
-  s.refitPasses = ratio ? 2 : 1;
-  s.refitGrowth = ratio ? 1.1 : 1.0;
-  s.refitLimit = ratio ? kInf : options.maxError - kBoundMargin;
+  const bool unbounded = ratio && budget <= 0;
+  s.refitPasses = unbounded ? 2 : 1;
+  s.refitGrowth = unbounded ? 1.1 : 1.0;
+  s.refitLimit = unbounded ? kInf : (ratio ? budget : options.maxError) - kBoundMargin;
   return s;
 }
 

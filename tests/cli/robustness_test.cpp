@@ -227,8 +227,8 @@ TEST(Robustness, TilesChangeOnlyWithTheVersion) {
 #if defined(__clang__) || !defined(__GNUC__)
   GTEST_SKIP() << "the pinned bytes are those of a GCC build";
 #else
-  static constexpr const char* kVersion = "0.5.0";
-  static constexpr uint64_t kTilesChecksum = 0x25bdc3eeef872921ULL;
+  static constexpr const char* kVersion = "0.6.0";
+  static constexpr uint64_t kTilesChecksum = 0x4e0df7f0dcd9bf3bULL;
   std::string all;
   for (const auto& [name, bytes] : reference())
     if (name != "preview.png") all += name + '\n' + std::to_string(checksum64(bytes)) + '\n';

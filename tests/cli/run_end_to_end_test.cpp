@@ -516,6 +516,61 @@ TEST(RunEndToEnd, PaperMethodIsWatertightWithinErrorAndTheSameForAnyThreadCount)
   expectByteIdenticalForAnyThreadCount("town_paper", options, 12u * 2u);
 }
 
+// The generated town at `path`, w x h pixels, but for its western third
+// a smooth slope: the towers and trees in one part, nothing in the rest.
+void writeHalfTownDsm(const std::string& path, int w, int h) {
+  TownOptions o;
+  o.width = w;
+  o.height = h;
+  ASSERT_TRUE(writeTownGeoTiffs(o, path, path + ".ortho.tif").isOk());
+  GDALAllRegister();
+  GDALDataset* ds = GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE);
+  ASSERT_NE(ds, nullptr);
+  std::vector<float> z(std::size_t(w) * h);
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  ASSERT_EQ(band->RasterIO(GF_Read, 0, 0, w, h, z.data(), w, h, GDT_Float32, 0, 0), CE_None);
+  for (int j = 0; j < h; ++j)
+    for (int i = w / 3; i < w; ++i) z[std::size_t(j) * w + i] = 100.0f + 0.02f * float(i) + 0.01f * float(j);
+  ASSERT_EQ(band->RasterIO(GF_Write, 0, 0, w, h, z.data(), w, h, GDT_Float32, 0, 0), CE_None);
+  GDALClose(ds);
+}
+
+// --ratio shares one budget over the raster: the smooth tiles give their
+// triangles to the rough ones, every tile ends within one bound (said in
+// report.json as ratio_budget.bound_m), seams included, and the bytes are
+// the same for any thread count.
+TEST(RunEndToEnd, RatioSharesOneBoundOverTheRasterSeamsIncluded) {
+  auto scene = test::tempDir("ratio_half_rough");
+  const std::string dsm = (scene / "dsm.tif").string();
+  writeHalfTownDsm(dsm, 768, 512);
+  const double ratio = 0.01;
+  const std::string options = "--tile-size 128 --overlap 4 --ratio 0.01 --dsm " + dsm;
+  auto out = test::tempDir("ratio_half_rough_out");
+  auto r = test::runLandmesh("run --quiet " + options + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  ASSERT_TRUE(report.contains("ratio_budget")) << report.dump(2);
+  const double bound = report["ratio_budget"]["bound_m"].get<double>();
+  const double in = report["triangles_in"].get<double>(), kept = report["triangles_out"].get<double>();
+  EXPECT_GT(bound, 0.0);
+  EXPECT_LE(report["ratio_budget"]["triangles"].get<double>(), ratio * in);
+  EXPECT_LE(kept, ratio * in);
+  EXPECT_GE(kept, 0.8 * ratio * in);
+  EXPECT_LE(report["max_error"].get<double>(), bound);
+  EXPECT_GT(report["seconds"]["per_stage_thread_seconds"]["ratio_budget"].get<double>(), 0.0);
+  EvalReport e = evaluate(out, dsm, "");
+  expectWatertightHeightField(e);
+  EXPECT_LE(e.maxError, bound + 1e-4);  // OBJ heights have 4 decimals
+  // The rough third holds most of the triangles.
+  int64_t rough = 0, all = 0;
+  for (const auto& t : report["tile_list"]) {
+    all += t["triangles_out"].get<int64_t>();
+    if (t["col"].get<int>() < 2) rough += t["triangles_out"].get<int64_t>();
+  }
+  EXPECT_GT(rough, all * 3 / 4) << rough << " of " << all;
+  expectByteIdenticalForAnyThreadCount("ratio_half_rough", options, 6u * 4u);
+}
+
 TEST(RunEndToEnd, OutputIsByteIdenticalForAnyThreadCountOnBresse) {
   LANDMESH_REQUIRE_SHARED(dsm, kBresseDsm);
   LANDMESH_REQUIRE_SHARED(ortho, kBresseOrtho);

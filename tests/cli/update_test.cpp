@@ -155,6 +155,17 @@ TEST(Update, AChangeInsideATileRecomputesItAndItsSeamNeighboursOnly) {
     if (t.at("reason") == "seam") EXPECT_EQ(t.at("of"), "1_2");
 }
 
+// --ratio: the budget is shared over the raster, so the update measures
+// every tile again; the tiles whose share moved are computed again with the
+// changed one, and the result is still a fresh run's bytes.
+TEST(Update, WithARatioTheSharedBudgetIsMeasuredAgainAndMatchesAFreshRun) {
+  std::set<std::string> leaves;
+  const nlohmann::json u = updateMatchesAFreshRun("ratio", " --ratio 0.02", false, 310, 180, &leaves, 40);
+  EXPECT_TRUE(listed(u, "inputs").count("1_2")) << u.dump();
+  for (const std::string& t : leaves)
+    EXPECT_TRUE(listed(u, "inputs").count(t) || listed(u, "seam").count(t)) << t << " was rewritten but not listed";
+}
+
 TEST(Update, AChangeAcrossACornerOfFourTilesAndTheTilesetParents) {
   std::set<std::string> leaves;
   // Across the corner of tiles 1_1, 1_2, 2_1 and 2_2 (column 256, row 256).

@@ -70,6 +70,28 @@ TEST(StageSchedule, RatioModeDoublesFromTheBulkBoundWithoutFlips) {
   EXPECT_EQ(g.stages.size(), 13u);  // 0.05 .. 102.4, then unbounded
 }
 
+// A budget shared over the raster: one stage at the tile's bound, with a
+// flip round, the bulk stage sized from it, the refit held to it.
+TEST(StageSchedule, RatioModeWithABudgetBoundIsOneStageAtItWithAnExactRefit) {
+  SimplifyOptions o;
+  o.ratio = 0.02;
+  o.budgetTriangles = 1000;
+  o.budgetBound = 3.0;
+  EXPECT_EQ(planBulkStage(o, 512, 512, true).bound, kRatioBudgetBulkShare * 3.0);
+  EXPECT_EQ(planBulkStage(o, 512, 512, true).stepTolerance, greedyStepTolerance(kRatioBudgetBulkShare * 3.0));
+  const StageSchedule s = planHeapStages(o, kRatioBudgetBulkShare * 3.0);
+  EXPECT_EQ(boundsOf(s), (std::vector<double>{3.0}));
+  EXPECT_EQ(flipsOf(s), (std::vector<int>{1}));
+  EXPECT_EQ(s.stages[0].stopShare, 0.0);
+  EXPECT_EQ(s.refitPasses, 1);
+  EXPECT_EQ(s.refitGrowth, 1.0);
+  EXPECT_EQ(s.refitLimit, 3.0 - kBoundMargin);
+  // Without the bound, the share per tile's schedule.
+  o.budgetBound = 0;
+  EXPECT_EQ(planBulkStage(o, 512, 512, true).bound, kRatioBulkBound);
+  EXPECT_EQ(planHeapStages(o, kRatioBulkBound).stages.back().bound, kInf);
+}
+
 TEST(StageSchedule, PlainHeapIsOneStageAlone) {
   SimplifyOptions o;
   o.method = SimplifyMethod::kPlainHeap;

@@ -26,6 +26,8 @@ namespace landmesh {
 uint64_t gridInputsHash(const HeightGrid& grid);
 // The write stage's part added: the core's texture (RGB) as it was read.
 uint64_t withTextureHash(uint64_t gridHash, const std::vector<uint8_t>& rgb);
+// --ratio: the tile's share of the budget (ratio_pass.hpp) added.
+uint64_t withBudgetHash(uint64_t gridHash, const TileBudget& budget);
 // A seam side, every field of every point (positions, slide intervals, links).
 uint64_t seamSideHash(const std::vector<SeamPoint>& side);
 

@@ -12,6 +12,7 @@
 #include "landmesh/io/preview_image.hpp"
 #include "landmesh/pipeline/run_config.hpp"
 #include "landmesh/pipeline/tile_work.hpp"
+#include "landmesh/simplify/ratio_budget.hpp"
 #include "landmesh/tiling/raster_source.hpp"
 
 namespace landmesh {
@@ -37,7 +38,13 @@ struct RunContext {
   // in DIR/.landmesh/pieces/L (update_run.hpp), so that --update rebuilds a
   // parent without computing its unchanged children again.
   bool storeLodPieces = false;
+  // --ratio: the budget shared over the raster (pipeline/ratio_pass.hpp),
+  // a TileBudget per tile in plan order; empty until the pass has run.
+  RatioAllocation ratioBudget;
+  double ratioBudgetSeconds = 0;  // the pass's thread CPU seconds
 
+  // --ratio: tile k's share of ratioBudget (null when there is none).
+  const TileBudget* budgetOf(TileKey k) const;
   // The core of tile k in the raster frame (metres, pixel edges).
   Rect coreGround(TileKey k) const;
   CutSides cutSides(TileKey k) const;
@@ -75,7 +82,8 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile);
 ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile);
 // Step 5's second half: unpacks the tile's mesh and applies its merged
 // seams in the order west, east, north, south, then restores the vertical
-// error bound (refineToMaxError) in --max-error mode. Measures the final
+// error bound (refineToMaxError) in --max-error mode, and with --ratio the
+// tile's budget bound (RunContext::budgetOf). Measures the final
 // mesh's error against the core's pixels into `error` (if non-null).
 // Releases the packed bytes. The window's heights go to `grid` if non-null.
 Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, VerticalError* error = nullptr,

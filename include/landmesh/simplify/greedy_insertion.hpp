@@ -34,6 +34,9 @@ struct GreedyInsertionOptions {
   // When > 0: stop as well when the mesh has this many triangles (the
   // bound is then not met where the budget ran out first).
   int64_t maxTriangles = 0;
+  // When > 0: stop as well when the insertions have added this many
+  // triangles to the start triangulation.
+  int64_t maxAddedTriangles = 0;
   // The bound does not stop the insertions before the mesh has this many
   // triangles (a triangle budget to reach even below the bound).
   int64_t minTriangles = 0;
@@ -54,6 +57,10 @@ struct GreedyInsertionOptions {
   // (stage_schedule.hpp).
   double stepTolerance = std::numeric_limits<double>::infinity();
   static constexpr int kMaxStepFlipDepth = 8;
+  // When given (metres, descending): the insertions record, in
+  // GreedyInsertionStats::curveTriangles, the mesh's triangle count when
+  // the largest remaining error first fell to or below each of these.
+  const std::vector<double>* curveBounds = nullptr;
 };
 
 struct GreedyInsertionStats {
@@ -67,6 +74,9 @@ struct GreedyInsertionStats {
   // maxTriangles stopped the insertions, a lower bound: the largest
   // triangles' scans are sampled, see greedy_insertion.cpp).
   double maxError = 0;
+  // One per options.curveBounds entry: the triangles at that error, -1
+  // where the insertions stopped before it (maxTriangles, or the bound).
+  std::vector<int64_t> curveTriangles;
 };
 
 // Writes to `out` a triangulation of the footprint of `gridMesh` (which must

@@ -75,6 +75,12 @@ struct SimplifyOptions {
   // (the default): every triangle counts 1 against ratio * all grid
   // triangles.
   Rect ratioRegion{-kUnbounded, -kUnbounded, kUnbounded, kUnbounded};
+  // Ratio mode with a budget shared over the raster (ratio_budget.hpp; the
+  // pipeline sets both, 0 leaves the tile's own share above): the target
+  // (triangles counted as ratioRegion says) and the vertical bound (metres)
+  // the heap runs at first and the bulk stage is sized from.
+  int64_t budgetTriangles = 0;
+  double budgetBound = 0;
   // Weight of the colour term, in metres per unit of RGB distance (colour in
   // [0,1] per channel): a colour change of 1 costs as much as a height
   // deviation of colorWeight metres in the collapse priority. 0 disables

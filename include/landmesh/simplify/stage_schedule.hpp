@@ -28,6 +28,10 @@ inline constexpr int64_t kBulkMinPixels = 128 * 128;
 // the target's triangles: the first heap stage runs at this bound, the next
 // ones at its doublings.
 inline constexpr double kRatioBulkBound = 0.8;
+// Ratio mode with a budget shared over the raster (budgetBound): the bulk
+// stage runs to this share of the tile's bound, so that the heap has
+// vertices to choose from at the bound itself.
+inline constexpr double kRatioBudgetBulkShare = 0.75;
 // Ratio mode without a bulk mesh: the heap's first bound (metres), doubled.
 inline constexpr double kRatioFirstBound = 0.05;
 // Ratio mode's bounds double up to this (metres); the last stage has none.
@@ -56,7 +60,8 @@ struct BulkStagePlan {
   double colorTolerance = 0;  // the RTIN's, per channel (0: none)
 };
 // The bulk stage of kImproved (and of kGreedy's fallback): in error mode to
-// maxError, in ratio mode to kRatioBulkBound and on until the target.
+// maxError, in ratio mode to kRatioBulkBound (with a budget bound, to
+// kRatioBudgetBulkShare of it) and on until the target.
 // None for kPlainHeap and kPaper, which start from the grid mesh.
 BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int height, bool useColor);
 
@@ -92,8 +97,10 @@ struct StageSchedule {
 // last stage; every heap run stops at kHeapStopShare. Ratio mode: from the
 // bulk bound (or kRatioFirstBound) doubling to kRatioLastBound, then
 // unbounded, without flips: the stage that reaches the target is not known
-// in advance. The plain heap: one stage, no flips,
-// no refit.
+// in advance. Ratio mode with a budget bound (SimplifyOptions::budgetBound):
+// one stage at it, with a flip round, and the refit as in error mode at
+// that bound: the bound holds, and a tile that cannot reach its target
+// within it keeps more triangles (the summary line says so past 1.02 F). The plain heap: one stage, no flips, no refit.
 StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound);
 
 }  // namespace landmesh
