@@ -54,7 +54,7 @@ void measureCurves(const RunContext& ctx, const std::vector<int64_t>& indices, c
 }  // namespace
 
 bool sharesRatioBudget(const RunConfig& config) {
-  return config.simplify && config.simplifyOptions.ratio > 0 && config.simplifyOptions.method != SimplifyMethod::kGreedy;
+  return config.simplify && config.simplifyOptions.ratio > 0 && config.simplifyOptions.method == SimplifyMethod::kImproved;
 }
 
 void shareRatioBudget(RunContext* run) {

@@ -12,10 +12,11 @@
 
 namespace landmesh {
 
-// Whether a run of `config` shares its budget: --ratio with qem or paper.
-// Greedy insertion alone (--simplify-method greedy, the fast drafts) keeps
-// a share per tile: it cannot trade triangles for error as the heap does,
-// so a bound would cost it its budget.
+// Whether a run of `config` shares its budget: --ratio with qem (the
+// default). Greedy insertion alone (--simplify-method greedy, the fast
+// drafts) cannot trade triangles for error as the heap does, and the
+// paper's simplifier runs its own stages from the grid mesh: both keep a
+// share per tile.
 bool sharesRatioBudget(const RunConfig& config);
 
 // Sets ctx->ratioBudget (its tiles in plan order, TilePlan::indexOf) and
