@@ -208,14 +208,11 @@ void simplifyStage(const RunContext& ctx, DenseTile& tile) {
   options.ratioRegion = options.cutHoleCornersInside;  // the ratio counts what the tile keeps
   options.cutLines = options.cutHoleCornersInside;     // the cut stage cuts along the core's lines
   options.refitBorderHeights = true;  // the window border is overlap (cut away) or the raster's edge
-  const TileBudget* budget = ctx.budgetOf(tile.result.key);
-  if (budget) {
-    options.budgetTriangles = std::max<int64_t>(budget->triangles, 1);
-    options.budgetBound = budget->bound;
+  if (const TileBudget* b = ctx.budgetOf(tile.result.key)) {
+    options.budgetTriangles = std::max<int64_t>(b->triangles, 1);
+    options.budgetBound = b->bound;
   }
-  SimplifyStats stats;
-  tile.mesh = simplifyGrid(tile.grid, options, &stats);
-  if (budget) tile.result.seamBound = std::max(budget->bound, stats.lastStageBound);
+  tile.mesh = simplifyGrid(tile.grid, options);
 }
 
 ParkedPtr cutStage(const RunContext& ctx, DenseTile& tile) {
@@ -266,8 +263,8 @@ Status stitchStage(const RunContext& ctx, WriteJob& job, TileMesh* mesh, Vertica
   // and the stitching touch nothing else).
   if (ctx.config.simplify && ctx.config.simplifyOptions.ratio <= 0) {
     refineToMaxError(*mesh, grid, core, ctx.config.simplifyOptions.maxError, true);
-  } else if (std::isfinite(job.tile->result.seamBound) && job.tile->result.seamBound > 0) {
-    refineToMaxError(*mesh, grid, core, job.tile->result.seamBound, true);  // --ratio: the seams to the tile's bound
+  } else if (const TileBudget* b = ctx.config.simplify ? ctx.budgetOf(k) : nullptr) {
+    refineToMaxError(*mesh, grid, core, b->bound, true);  // --ratio: the seams to the tile's bound
   }
   if (error) *error = measureVerticalError(*mesh, grid, core);
   if (gridOut) *gridOut = std::move(grid);

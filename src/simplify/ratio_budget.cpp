@@ -15,37 +15,14 @@ constexpr double kLadderFloor = 0.01;   // metres
 constexpr int kStepsPerOctave = 16;
 constexpr double kShareSteps = 16;
 // Valid pixels with a nodata pixel beside them (4-neighbours).
-// The triangles a window's nodata outlines keep whatever the bound: about
-// one per outline pixel (valid, with a nodata 4-neighbour; a lidar void's
-// outline turns at nearly every one) and two per hole (4-connected nodata
-// region), as a triangulation with holes has.
-int64_t outlineTriangles(const HeightGrid& g) {
+int64_t outlinePixels(const HeightGrid& g) {
+  int64_t n = 0;
   auto hole = [&](int i, int j) { return std::isnan(g.z[g.index(i, j)]); };
-  int64_t outline = 0;
   for (int j = 0; j < g.height; ++j)
     for (int i = 0; i < g.width; ++i)
-      outline += !hole(i, j) && ((i > 0 && hole(i - 1, j)) || (i + 1 < g.width && hole(i + 1, j)) ||
-                                 (j > 0 && hole(i, j - 1)) || (j + 1 < g.height && hole(i, j + 1)));
-  if (outline == 0) return 0;
-  std::vector<uint8_t> seen(g.z.size(), 0);
-  std::vector<std::size_t> stack;
-  int64_t holes = 0;
-  for (std::size_t start = 0; start < g.z.size(); ++start) {
-    if (seen[start] || !std::isnan(g.z[start])) continue;
-    ++holes;
-    seen[start] = 1;
-    stack.push_back(start);
-    while (!stack.empty()) {
-      const std::size_t k = stack.back();
-      stack.pop_back();
-      const int i = int(k % std::size_t(g.width)), j = int(k / std::size_t(g.width));
-      const std::size_t next[4] = {i > 0 ? k - 1 : k, i + 1 < g.width ? k + 1 : k, j > 0 ? k - g.width : k,
-                                   j + 1 < g.height ? k + g.width : k};
-      for (std::size_t n : next)
-        if (!seen[n] && std::isnan(g.z[n])) seen[n] = 1, stack.push_back(n);
-    }
-  }
-  return outline + 2 * holes;
+      n += !hole(i, j) && ((i > 0 && hole(i - 1, j)) || (i + 1 < g.width && hole(i + 1, j)) ||
+                           (j > 0 && hole(i, j - 1)) || (j + 1 < g.height && hole(i, j + 1)));
+  return n;
 }
 
 }  // namespace
@@ -86,11 +63,11 @@ TileErrorCurve measureErrorCurve(const HeightGrid& grid, const Rect& core, doubl
   if (!greedyInsertionFromGrid(grid, &mesh, o, &stats)) return curve;  // the even share at every rung
   // Next to nodata greedy insertion starts from the grid's own cells (the
   // exact outline) and blocks of two triangles, many more than the heap
-  // ends with: the start counts what the outlines keep (the curve's
-  // floor), and the insertions go on top of it.
+  // ends with: the start counts what the outline keeps, about a triangle
+  // per outline pixel (a lidar void's outline turns at nearly every one),
+  // and the insertions on top of it.
   const int64_t start = inCore(stats.startTriangles);
-  curve.floor = std::min(start, inCore(outlineTriangles(grid)));
-  const int64_t lift = start - std::max<int64_t>(curve.floor, std::min<int64_t>(start, 2));
+  const int64_t lift = start - std::min(start, std::max<int64_t>(inCore(outlinePixels(grid)), 2));
   auto counted = [&](int64_t window) { return std::max<int64_t>(inCore(window) - lift, 1); };
   const int64_t last = counted(int64_t(mesh.triangles.size()));
   for (std::size_t k = 0; k < ladder.size(); ++k)
@@ -109,8 +86,7 @@ RatioAllocation allocateRatioBudget(const std::vector<TileErrorCurve>& curves, i
   // What the heap keeps at a rung: kRatioHeapShare of greedy insertion's.
   auto count = [](const TileErrorCurve& c, std::size_t k) {
     const int64_t greedy = k < c.triangles.size() && c.triangles[k] >= 0 ? c.triangles[k] : c.capTriangles;
-    const int64_t floor = std::min(c.floor, greedy);
-    return std::max<int64_t>(1, floor + std::llround(kRatioHeapShare * double(greedy - floor)));
+    return std::max<int64_t>(1, std::llround(kRatioHeapShare * double(greedy)));
   };
   auto total = [&](std::size_t k) {
     int64_t sum = 0;

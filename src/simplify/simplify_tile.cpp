@@ -162,17 +162,14 @@ TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt,
 
   const StageSchedule schedule = planHeapStages(opt, meshBound);
   const double liveBound = meshBound > 0 ? meshBound : SimplifyOptions::kUnbounded;
-  int64_t target = s.target;
-  auto targetReached = [&] { return topology.countedTriangles() <= target; };
+  auto targetReached = [&] { return topology.countedTriangles() <= s.target; };
   for (const HeapStage& stage : schedule.stages) {
-    if (stage.targetFactor != 1.0) target = static_cast<int64_t>(std::llround(stage.targetFactor * double(s.target)));
     if (targetReached()) break;
-    st.lastStageBound = stage.bound;
     if (stage.bucketQueue && st.planarVertices > 0)
-      bucketStage(topology, cost, collapseCheck, planar, stage.bound, target, &st);
+      bucketStage(topology, cost, collapseCheck, planar, stage.bound, s.target, &st);
     clock.lap(&st.bucketSeconds);
     if (targetReached()) break;
-    heap.run(stage.bound, target, stage.bound >= liveBound, nullptr, stage.stopShare);
+    heap.run(stage.bound, s.target, stage.bound >= liveBound, nullptr, stage.stopShare);
     clock.lap(&st.heapSeconds);
     // Flips, then the heap again on the retriangulated mesh, while flips
     // make collapses possible.
@@ -188,7 +185,7 @@ TileMesh runStages(const HeightGrid& grid, Start& s, const SimplifyOptions& opt,
       st.edgeFlips += flipped;
       clock.lap(&st.flipSeconds);
       if (flipped == 0) break;
-      heap.run(stage.bound, target, stage.bound >= liveBound, &flips.flippedVertices(), stage.stopShare);
+      heap.run(stage.bound, s.target, stage.bound >= liveBound, &flips.flippedVertices(), stage.stopShare);
       clock.lap(&st.heapSeconds);
       // Another round only while they pay: each one re-tries the collapses
       // around every flipped edge.

@@ -41,9 +41,6 @@ StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound) {
   const double budget = ratio ? options.budgetBound : 0.0;
   if (budget > 0) {
     s.stages.push_back({budget, true, 1, 0});
-    const double slack = 1 + kRatioBudgetSlack;
-    for (double b = 2 * budget; b < kRatioLastBound; b *= 2) s.stages.push_back({b, true, 0, 0, slack});
-    s.stages.push_back({kInf, true, 0, 0, slack});
   } else if (ratio) {
     for (double b = bulkBound > 0 ? bulkBound : kRatioFirstBound; b < kRatioLastBound; b *= 2)
       s.stages.push_back({b, true, 0, 0});

@@ -70,10 +70,8 @@ TEST(StageSchedule, RatioModeDoublesFromTheBulkBoundWithoutFlips) {
   EXPECT_EQ(g.stages.size(), 13u);  // 0.05 .. 102.4, then unbounded
 }
 
-// A budget shared over the raster: the first stage at the tile's bound,
-// with a flip round, then doublings with some slack on the target for a
-// tile that cannot reach it there; the bulk stage sized from the bound,
-// the refit held to it.
+// A budget shared over the raster: one stage at the tile's bound, with a
+// flip round, the bulk stage sized from it, the refit held to it.
 TEST(StageSchedule, RatioModeWithABudgetBoundIsOneStageAtItWithAnExactRefit) {
   SimplifyOptions o;
   o.ratio = 0.02;
@@ -82,11 +80,9 @@ TEST(StageSchedule, RatioModeWithABudgetBoundIsOneStageAtItWithAnExactRefit) {
   EXPECT_EQ(planBulkStage(o, 512, 512, true).bound, kRatioBudgetBulkShare * 3.0);
   EXPECT_EQ(planBulkStage(o, 512, 512, true).stepTolerance, greedyStepTolerance(kRatioBudgetBulkShare * 3.0));
   const StageSchedule s = planHeapStages(o, kRatioBudgetBulkShare * 3.0);
-  EXPECT_EQ(boundsOf(s), (std::vector<double>{3, 6, 12, 24, 48, 96, 192, kInf}));
-  EXPECT_EQ(flipsOf(s), (std::vector<int>{1, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(boundsOf(s), (std::vector<double>{3.0}));
+  EXPECT_EQ(flipsOf(s), (std::vector<int>{1}));
   EXPECT_EQ(s.stages[0].stopShare, 0.0);
-  EXPECT_EQ(s.stages[0].targetFactor, 1.0);
-  for (std::size_t i = 1; i < s.stages.size(); ++i) EXPECT_EQ(s.stages[i].targetFactor, 1 + kRatioBudgetSlack);
   EXPECT_EQ(s.refitPasses, 1);
   EXPECT_EQ(s.refitGrowth, 1.0);
   EXPECT_EQ(s.refitLimit, 3.0 - kBoundMargin);

@@ -57,11 +57,6 @@ struct TileResult {
   int64_t openPixels = 0;    // sampled pixels of the core left without a height (nodata)
   GlobePlacement globe;      // with 3D Tiles
   StageSeconds seconds;
-  // --ratio with a shared budget: the error (metres) the simplifier kept
-  // within, at least the tile's budget bound, which its seams are refined
-  // to after stitching (infinity: no refinement; the heap had to go on
-  // without a bound to reach its target).
-  double seamBound = 0;
   // Files written for the tile (name under DIR/tiles, checksum64 of bytes).
   std::vector<std::pair<std::string, uint64_t>> files;
   bool resumed = false;  // finished by an earlier run, not written again

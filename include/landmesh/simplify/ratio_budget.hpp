@@ -43,7 +43,6 @@ struct TileErrorCurve {
   std::vector<int64_t> triangles;
   int64_t capTriangles = 0;
   double capError = 0;
-  int64_t floor = 0;  // of those, the triangles its nodata outlines keep at any error
 };
 
 // Where a curve stops: at `floor` metres of error, or when the core holds
@@ -63,8 +62,7 @@ inline constexpr double kRatioSecondCap = 64.0;
 // until `limits` stop them (the core: `core`, half-open, raster frame; its
 // count is the window's scaled by the share of the grid's triangles whose
 // centroid lies in it). Next to nodata the start triangulation counts
-// what the heap keeps of it, one triangle per outline pixel and two per
-// hole (the curve's floor). A
+// about one triangle per outline pixel (what the heap keeps of it). A
 // window greedy insertion cannot take (under 3 x 3, unevenly spaced
 // centres) gets its even share at every rung. Deterministic; does not
 // throw except on allocation failure.
@@ -75,10 +73,9 @@ TileErrorCurve measureErrorCurve(const HeightGrid& grid, const Rect& core, doubl
 bool cappedAbove(const TileErrorCurve& curve, double bound);
 
 // The heap (qem) meets a bound with fewer triangles than greedy insertion
-// does: a tile's target at a rung is its floor (the nodata outlines) and
-// this share of the rest of its curve's count there (0.59 at 0.5 m on the
-// Montpellier mosaic, error mode; lower shares give lower errors at the
-// budget while the heap still reaches its targets).
+// does: a tile's target at a rung is this share of its curve's count there
+// (0.59 at 0.5 m on the Montpellier mosaic, error mode; lower shares give
+// lower errors at the budget while the heap still reaches its targets).
 inline constexpr double kRatioHeapShare = 0.65;
 
 struct TileBudget {

@@ -136,10 +136,6 @@ struct SimplifyStats {
   int64_t edgeFlips = 0;          // error-driven edge flips
   int64_t witnessRejects = 0;     // collapses refused by a remembered pixel, without a scan
   int64_t placementFallbacks = 0; // heap collapses at a placement other than the cheapest (which failed the bound)
-  // Metres: the bound of the last heap stage that ran (infinity for the
-  // unbounded one; 0 when none ran): in ratio mode the error the result
-  // keeps within.
-  double lastStageBound = 0;
   // Thread CPU seconds per phase (diagnostics: not deterministic).
   double predecimateSeconds = 0, setupSeconds = 0, bucketSeconds = 0, heapSeconds = 0, flipSeconds = 0;
 };

@@ -32,10 +32,6 @@ inline constexpr double kRatioBulkBound = 0.8;
 // stage runs to this share of the tile's bound, so that the heap has
 // vertices to choose from at the bound itself.
 inline constexpr double kRatioBudgetBulkShare = 0.75;
-// Ratio mode with a budget bound: a tile that ends within this share over
-// its target at the bound stays within the bound; one further over goes on
-// at doubling bounds to that many triangles.
-inline constexpr double kRatioBudgetSlack = 0.25;
 // Ratio mode without a bulk mesh: the heap's first bound (metres), doubled.
 inline constexpr double kRatioFirstBound = 0.05;
 // Ratio mode's bounds double up to this (metres); the last stage has none.
@@ -82,7 +78,6 @@ struct HeapStage {
   bool bucketQueue;   // the bucket queue runs first (where segmentation found planar vertices)
   int flipRounds;     // rounds of flips + heap from the flipped vertices after it
   double stopShare;   // the heap run ends below this share of collapses (0: when nothing passes)
-  double targetFactor = 1.0;  // ratio mode: the stage stops at this times the target
 };
 struct StageSchedule {
   std::vector<HeapStage> stages;
@@ -103,10 +98,9 @@ struct StageSchedule {
 // bulk bound (or kRatioFirstBound) doubling to kRatioLastBound, then
 // unbounded, without flips: the stage that reaches the target is not known
 // in advance. Ratio mode with a budget bound (SimplifyOptions::budgetBound):
-// the first stage at it, with a flip round, then, for a tile still more
-// than kRatioBudgetSlack over its target (small windows, long nodata
-// outlines), its doublings and none down to that many triangles; the refit
-// as in error mode, at that bound. The plain heap: one stage, no flips, no refit.
+// one stage at it, with a flip round, and the refit as in error mode at
+// that bound: the bound holds, and a tile that cannot reach its target
+// within it keeps more triangles (the summary line says so past 1.02 F). The plain heap: one stage, no flips, no refit.
 StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound);
 
 }  // namespace landmesh
