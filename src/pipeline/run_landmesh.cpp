@@ -37,11 +37,11 @@
 #include <unordered_map>
 
 #include "guarded_stage.hpp"
-#include "landmesh/pipeline/ratio_pass.hpp"
 #include "landmesh/io/atomic_file.hpp"
 #include "landmesh/pipeline/lod_board.hpp"
 #include "landmesh/pipeline/manifest.hpp"
 #include "landmesh/pipeline/progress.hpp"
+#include "landmesh/pipeline/ratio_pass.hpp"
 #include "landmesh/pipeline/seam_board.hpp"
 #include "landmesh/pipeline/tile_hashes.hpp"
 #include "landmesh/pipeline/tile_stages.hpp"

@@ -14,6 +14,7 @@ constexpr double kLadderTop = 4096.0;   // metres
 constexpr double kLadderFloor = 0.01;   // metres
 constexpr int kStepsPerOctave = 16;
 constexpr double kShareSteps = 16;
+
 // Valid pixels with a nodata pixel beside them (4-neighbours).
 int64_t outlinePixels(const HeightGrid& g) {
   int64_t n = 0;
@@ -95,7 +96,7 @@ RatioAllocation allocateRatioBudget(const std::vector<TileErrorCurve>& curves, i
   };
   // Counts grow down the ladder (a smaller error is first reached later):
   // the last rung within the budget, found by bisection.
-  std::size_t lo = 0, hi = ladder.size();  // total(k) <= budget for k < lo... found as the first rung over it
+  std::size_t lo = 0, hi = ladder.size();  // lo ends at the first rung whose total is over the budget
   while (lo < hi) {
     const std::size_t mid = (lo + hi) / 2;
     if (total(mid) <= budget) lo = mid + 1;

@@ -3,8 +3,8 @@
 //
 // A share per tile (ratio times its grid triangles) spends as much on a
 // flat field as on a block of towers: the rough tiles end with errors
-// several times the smooth ones' (twice greedy insertion's maximum on the
-// real samples at 2 %). Instead a pass before the run measures, per tile,
+// several times the smooth ones', and over what greedy insertion over the
+// whole raster would leave. Instead a pass before the run measures, per tile,
 // how many triangles greedy insertion needs for each error of a fine
 // ladder (its error curve); the run's bound is the smallest error of the
 // ladder at which the tiles' targets (a fixed share of those counts, what
@@ -74,8 +74,9 @@ bool cappedAbove(const TileErrorCurve& curve, double bound);
 
 // The heap (qem) meets a bound with fewer triangles than greedy insertion
 // does: a tile's target at a rung is this share of its curve's count there
-// (0.59 at 0.5 m on the Montpellier mosaic, error mode; lower shares give
-// lower errors at the budget while the heap still reaches its targets).
+// (about what error mode's heap keeps of greedy insertion's mesh on lidar;
+// a lower share gives a lower bound for the budget, as long as the heap
+// still reaches its targets within it).
 inline constexpr double kRatioHeapShare = 0.65;
 
 struct TileBudget {

@@ -100,7 +100,8 @@ struct StageSchedule {
 // in advance. Ratio mode with a budget bound (SimplifyOptions::budgetBound):
 // one stage at it, with a flip round, and the refit as in error mode at
 // that bound: the bound holds, and a tile that cannot reach its target
-// within it keeps more triangles (the summary line says so past 1.02 F). The plain heap: one stage, no flips, no refit.
+// within it keeps more triangles (the summary line says so past 1.02 F).
+// The plain heap: one stage, no flips, no refit.
 StageSchedule planHeapStages(const SimplifyOptions& options, double bulkBound);
 
 }  // namespace landmesh
