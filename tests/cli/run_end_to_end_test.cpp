@@ -244,6 +244,29 @@ TEST(RunEndToEnd, DsmWithoutATriangleIsSaid) {
   }
 }
 
+// A shared budget that small tiles over many nodata holes cannot meet
+// within its bound: the tiles keep to the bound and keep more triangles,
+// and the summary line says so (the run still exits 0).
+TEST(RunEndToEnd, RatioOverBudgetKeepsTheBoundAndIsSaid) {
+  auto scene = test::tempDir("ratio_holes");
+  TownOptions o;
+  o.width = 320;
+  o.height = 256;
+  o.holeFraction = 0.02;
+  const std::string dsm = (scene / "dsm.tif").string();
+  ASSERT_TRUE(writeTownGeoTiffs(o, dsm, (scene / "ortho.tif").string()).isOk());
+  auto out = test::tempDir("ratio_holes_out");
+  auto r = test::runLandmesh("run --tile-size 64 --overlap 4 --ratio 0.01 --dsm " + dsm + " --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto report = nlohmann::json::parse(test::readText(out / "report.json"));
+  const double bound = report["ratio_budget"]["bound_m"].get<double>();
+  EXPECT_GT(report["triangles_out"].get<double>(), 1.02 * 0.01 * report["triangles_in"].get<double>());
+  EXPECT_LE(report["max_error"].get<double>(), bound);
+  EXPECT_NE((r.out + r.err).find("--ratio 0.01 not reached"), std::string::npos) << r.out << r.err;
+  EXPECT_NE((r.out + r.err).find("tiles keep to the bound"), std::string::npos) << r.out << r.err;
+  expectWatertightHeightField(evaluate(out, dsm, ""));
+}
+
 // Every key of report.json the README documents, with values that agree
 // with each other, the plan and the inputs, on a generated textured scene
 // with nodata holes and 3D Tiles (3 x 2 tiles, two parent levels above them).
