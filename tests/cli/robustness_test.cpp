@@ -245,13 +245,16 @@ TEST(Robustness, TilesChangeOnlyWithTheVersion) {
 TEST(Robustness, WriteFailureIsNamedExitsOneAndResumes) {
   const auto& ref = reference();
   fs::path out = test::tempDir("robust_ulimit");
+  // (stderr in a folder of this run's own: not shared through /tmp with a
+  // concurrent copy of the test, and removed with the others.)
+  const fs::path errFile = test::tempDir("robust_ulimit_err") / "err.txt";
   // 48 KB file size limit: the larger tiles cannot be written.
   const std::string cmd = "bash -c 'ulimit -f 48; " + std::string(LANDMESH_BINARY) + " " + runArgs(out) + "' 2>" +
-                          (out.parent_path() / "ulimit_err.txt").string();
+                          errFile.string();
   const int raw = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(raw));
   EXPECT_EQ(WEXITSTATUS(raw), 1);
-  const std::string err = test::readText(out.parent_path() / "ulimit_err.txt");
+  const std::string err = test::readText(errFile);
   EXPECT_NE(err.find("tile "), std::string::npos) << err;
   EXPECT_NE(err.find("cannot write"), std::string::npos) << err;
   EXPECT_NE(err.find("File too large"), std::string::npos) << err;
