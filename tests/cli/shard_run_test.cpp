@@ -228,9 +228,14 @@ TEST(ShardRun, AFinishedShardDoesNothingAndASecondCopyOfARunningOneIsRefused) {
   EXPECT_EQ(fs::last_write_time(out / ".landmesh" / "shards" / "0" / "state.json"), stamp);
   EXPECT_EQ(fs::last_write_time(out / "tiles" / "0_0.obj"), tile);
 
+  // The first copy is held (SIGSTOP) once it has its lock, so that it
+  // cannot finish before the twin asks for the lock however loaded the
+  // machine is; the lock stays held while it is stopped.
   const pid_t first = test::spawnLandmesh(shardArgs(out, 1, 4));
   ASSERT_TRUE(waitForLock(out / ".landmesh" / "shards" / "1" / "lock"));
+  kill(first, SIGSTOP);
   const auto twin = test::runLandmesh(shardArgs(out, 1, 4));
+  kill(first, SIGCONT);
   expectOneLine(twin, 2, "shard 1 is already running (pid " + std::to_string(first) + " on host " + hostName() + ")",
                 "twin shard");
   EXPECT_EQ(waitExit(first), 0);
@@ -254,8 +259,10 @@ TEST(ShardRun, AFinishedShardDoesNothingAndASecondCopyOfARunningOneIsRefused) {
   const fs::path single = test::tempDir("shard_twice_single") / "out";
   const pid_t run = test::spawnLandmesh(runArgs(single));
   ASSERT_TRUE(waitForLock(single / ".landmesh" / "lock"));
-  expectOneLine(test::runLandmesh(runArgs(single)), 2,
-                "another landmesh process (pid " + std::to_string(run) + " on host " + hostName() + ")",
+  kill(run, SIGSTOP);  // held, as above
+  const auto twinRun = test::runLandmesh(runArgs(single));
+  kill(run, SIGCONT);
+  expectOneLine(twinRun, 2, "another landmesh process (pid " + std::to_string(run) + " on host " + hostName() + ")",
                 "twin one-machine run");
   EXPECT_EQ(waitExit(run), 0);
   EXPECT_EQ(outputs(single), reference().files);
