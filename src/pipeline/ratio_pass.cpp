@@ -63,8 +63,8 @@ void shareRatioBudget(RunContext* run) {
   std::vector<TileErrorCurve> curves(static_cast<std::size_t>(n));
   std::vector<int64_t> gridTriangles(static_cast<std::size_t>(n), 0);
   double cpu = 0;
-  measureCurves(ctx, tilesToCompute(ctx.plan, {}, false, ctx.streamsByColumns()), {kRatioFirstCap, 0.0}, curves,
-                gridTriangles, &cpu);
+  const std::vector<int64_t> order = tilesToCompute(ctx.plan, {}, false, ctx.streamsByColumns());
+  measureCurves(ctx, order, {kRatioFirstCap, 0.0}, curves, gridTriangles, &cpu);
   int64_t all = 0;
   for (int64_t t : gridTriangles) all += t;
   const auto budget = static_cast<int64_t>(std::llround(ctx.config.simplifyOptions.ratio * double(all)));
@@ -72,7 +72,7 @@ void shareRatioBudget(RunContext* run) {
   // The tiles whose first curve stopped at its cap above that bound: their
   // counts there were too low, so the bound too; measured again down to it.
   std::vector<int64_t> rough;
-  for (int64_t i : tilesToCompute(ctx.plan, {}, false, ctx.streamsByColumns()))
+  for (int64_t i : order)
     if (cappedAbove(curves[static_cast<std::size_t>(i)], first.bound)) rough.push_back(i);
   if (!rough.empty()) measureCurves(ctx, rough, {kRatioSecondCap, first.bound}, curves, gridTriangles, &cpu);
   run->ratioBudget = rough.empty() ? std::move(first) : allocateRatioBudget(curves, budget);

@@ -70,10 +70,9 @@ TileErrorCurve measureErrorCurve(const HeightGrid& grid, const Rect& core, doubl
   const int64_t start = inCore(stats.startTriangles);
   const int64_t lift = start - std::min(start, std::max<int64_t>(inCore(outlinePixels(grid)), 2));
   auto counted = [&](int64_t window) { return std::max<int64_t>(inCore(window) - lift, 1); };
-  const int64_t last = counted(int64_t(mesh.triangles.size()));
   for (std::size_t k = 0; k < ladder.size(); ++k)
     curve.triangles[k] = stats.curveTriangles[k] < 0 ? -1 : counted(stats.curveTriangles[k]);
-  curve.capTriangles = last;
+  curve.capTriangles = counted(int64_t(mesh.triangles.size()));
   curve.capError = stats.maxError;
   return curve;
 }

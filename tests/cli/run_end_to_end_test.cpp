@@ -14,6 +14,7 @@
 #include "landmesh/synth/town_generator.hpp"
 #include "landmesh/texture/texture_tile.hpp"
 #include "test_support.hpp"
+#include "town_scene.hpp"
 
 namespace landmesh {
 namespace {
@@ -248,13 +249,7 @@ TEST(RunEndToEnd, DsmWithoutATriangleIsSaid) {
 // within its bound: the tiles keep to the bound and keep more triangles,
 // and the summary line says so (the run still exits 0).
 TEST(RunEndToEnd, RatioOverBudgetKeepsTheBoundAndIsSaid) {
-  auto scene = test::tempDir("ratio_holes");
-  TownOptions o;
-  o.width = 320;
-  o.height = 256;
-  o.holeFraction = 0.02;
-  const std::string dsm = (scene / "dsm.tif").string();
-  ASSERT_TRUE(writeTownGeoTiffs(o, dsm, (scene / "ortho.tif").string()).isOk());
+  const std::string dsm = (test::writeTownScene("ratio_holes", 320, 256, 1, 0.02) / "dsm.tif").string();
   auto out = test::tempDir("ratio_holes_out");
   auto r = test::runLandmesh("run --tile-size 64 --overlap 4 --ratio 0.01 --dsm " + dsm + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -539,23 +534,23 @@ TEST(RunEndToEnd, PaperMethodIsWatertightWithinErrorAndTheSameForAnyThreadCount)
   expectByteIdenticalForAnyThreadCount("town_paper", options, 12u * 2u);
 }
 
-// The generated town at `path`, w x h pixels, but for its western third
-// a smooth slope: the towers and trees in one part, nothing in the rest.
-void writeHalfTownDsm(const std::string& path, int w, int h) {
-  TownOptions o;
-  o.width = w;
-  o.height = h;
-  ASSERT_TRUE(writeTownGeoTiffs(o, path, path + ".ortho.tif").isOk());
+// The generated town of w x h pixels in tempDir(name), its DSM a smooth
+// slope east of its western third: the towers and trees in one part,
+// nothing in the rest. Returns the DSM's path.
+std::string writeHalfTownDsm(const std::string& name, int w, int h) {
+  const std::string path = (test::writeTownScene(name, w, h, 1) / "dsm.tif").string();
   GDALAllRegister();
   GDALDataset* ds = GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE);
-  ASSERT_NE(ds, nullptr);
+  EXPECT_NE(ds, nullptr);
+  if (!ds) return path;
   std::vector<float> z(std::size_t(w) * h);
   GDALRasterBand* band = ds->GetRasterBand(1);
-  ASSERT_EQ(band->RasterIO(GF_Read, 0, 0, w, h, z.data(), w, h, GDT_Float32, 0, 0), CE_None);
+  EXPECT_EQ(band->RasterIO(GF_Read, 0, 0, w, h, z.data(), w, h, GDT_Float32, 0, 0), CE_None);
   for (int j = 0; j < h; ++j)
     for (int i = w / 3; i < w; ++i) z[std::size_t(j) * w + i] = 100.0f + 0.02f * float(i) + 0.01f * float(j);
-  ASSERT_EQ(band->RasterIO(GF_Write, 0, 0, w, h, z.data(), w, h, GDT_Float32, 0, 0), CE_None);
+  EXPECT_EQ(band->RasterIO(GF_Write, 0, 0, w, h, z.data(), w, h, GDT_Float32, 0, 0), CE_None);
   GDALClose(ds);
+  return path;
 }
 
 // --ratio shares one budget over the raster: the smooth tiles give their
@@ -563,9 +558,7 @@ void writeHalfTownDsm(const std::string& path, int w, int h) {
 // report.json as ratio_budget.bound_m), seams included, and the bytes are
 // the same for any thread count.
 TEST(RunEndToEnd, RatioSharesOneBoundOverTheRasterSeamsIncluded) {
-  auto scene = test::tempDir("ratio_half_rough");
-  const std::string dsm = (scene / "dsm.tif").string();
-  writeHalfTownDsm(dsm, 768, 512);
+  const std::string dsm = writeHalfTownDsm("ratio_half_rough", 768, 512);
   const double ratio = 0.01;
   const std::string options = "--tile-size 128 --overlap 4 --ratio 0.01 --dsm " + dsm;
   auto out = test::tempDir("ratio_half_rough_out");

@@ -51,12 +51,12 @@ struct TileErrorCurve {
 // kRatioFirstCap first, then again, down to the bound those curves give
 // and to kRatioSecondCap, the tiles that reached their cap above it: a
 // rough tile costs the pass what its triangles cost, a smooth one little.
-struct CurveLimits {
-  double capShare = 2.0;
-  double floor = 0.01;
-};
 inline constexpr double kRatioFirstCap = 2.0;
 inline constexpr double kRatioSecondCap = 64.0;
+struct CurveLimits {
+  double capShare = kRatioFirstCap;
+  double floor = 0.0;  // metres (the ladder's last rung at least)
+};
 
 // Greedy insertions (greedy_insertion.hpp) on `grid`, a tile's mesh window,
 // until `limits` stop them (the core: `core`, half-open, raster frame; its
