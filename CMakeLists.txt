@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(landmesh VERSION 0.6.0 LANGUAGES CXX)
+project(landmesh VERSION 0.7.0 LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

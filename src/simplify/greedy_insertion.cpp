@@ -10,13 +10,14 @@
 //
 // What differs here:
 // - a window without nodata starts, as in those, from two triangles over
-//   its corners; a window with nodata starts from the coarsest RTIN of
-//   rtin_predecimate (two triangles per power-of-two block, the grid mesh's
-//   own cells next to nodata), so holes keep their exact outline and their
-//   boundary vertices. Either way the window's border lines stay straight.
-//   (An RTIN start without nodata would put the vertices of its
-//   power-of-two strips along the right and bottom borders, which the heap
-//   then has to remove again);
+//   its corners, or (GreedyInsertionOptions::startBlock) two per block of
+//   a lattice clipped at the right and bottom borders; a window with nodata
+//   starts from the coarsest RTIN of rtin_predecimate (two triangles per
+//   power-of-two block, the grid mesh's own cells next to nodata), so holes
+//   keep their exact outline and their boundary vertices. Either way the
+//   window's border lines stay straight. (An RTIN start without nodata
+//   would put the vertices of its power-of-two strips along the right and
+//   bottom borders, which the heap then has to remove again);
 // - every predicate (orientation, in-circle, which pixels a triangle
 //   covers) is exact integer arithmetic on the (column, row) lattice, so no
 //   triangle can degenerate or flip and a pixel on an edge is split onto
@@ -408,7 +409,8 @@ void GreedyInserter::insert(uint32_t t, uint32_t pixel) {
 }
 
 // The triangulation the insertions start from: two triangles over the
-// corners when every pixel is valid, else the coarsest RTIN. Its vertices as
+// corners (or per start block) when every pixel is valid, else the
+// coarsest RTIN (with blocks of at most the start block). Its vertices as
 // grid mesh vertices in `kept`.
 bool GreedyInserter::startTriangulation(const TileMesh* gridMesh, TileMesh* coarse, std::vector<uint32_t>* kept) const {
   const bool noNodata = gridMesh ? gridMesh->positions.size() == g_.z.size() &&
@@ -424,14 +426,31 @@ bool GreedyInserter::startTriangulation(const TileMesh* gridMesh, TileMesh* coar
       }
     // Vertices 0 NW, 1 NE, 2 SW, 3 SE; counter-clockwise seen from above
     // (row grows southwards).
-    const uint32_t w = uint32_t(w_), e = w - 1, s = uint32_t(h_ - 1) * w;
-    *kept = {0, e, s, s + e};
+    const int step = o_.startBlock > 0 ? o_.startBlock : std::max(w_, h_);
+    auto lines = [step](int n) {
+      std::vector<uint32_t> at;
+      for (int i = 0; i < n - 1; i += step) at.push_back(uint32_t(i));
+      at.push_back(uint32_t(n - 1));
+      return at;
+    };
+    const std::vector<uint32_t> cols = lines(w_), rows = lines(h_);
+    const uint32_t nc = uint32_t(cols.size());
+    kept->clear();
+    for (uint32_t r : rows)
+      for (uint32_t c : cols) kept->push_back(r * uint32_t(w_) + c);
     coarse->positions.clear();
-    coarse->triangles = {{{0, 2, 3}}, {{0, 3, 1}}};
+    coarse->triangles.clear();
+    for (uint32_t r = 0; r + 1 < rows.size(); ++r)
+      for (uint32_t c = 0; c + 1 < nc; ++c) {
+        const uint32_t nw = r * nc + c, ne = nw + 1, sw = nw + nc, se = sw + 1;
+        coarse->triangles.push_back({{nw, sw, se}});
+        coarse->triangles.push_back({{nw, se, ne}});
+      }
     return true;
   }
   PredecimateOptions po;
   po.bound = INFINITY;
+  if (o_.startBlock > 0) po.maxBlock = o_.startBlock;
   return gridMesh ? predecimateGridMesh(g_, *gridMesh, coarse, po, nullptr, kept)
                   : predecimateGrid(g_, coarse, po, nullptr, kept);
 }

@@ -93,6 +93,7 @@ bool greedyOnly(const HeightGrid& grid, const Start& s, const SimplifyOptions& o
     gio.bound = opt.maxError;
   }
   gio.stepTolerance = greedyStepTolerance(opt.ratio > 0 ? kRatioBulkBound : opt.maxError);
+  gio.startBlock = kBulkStartBlock;
   return s.fromGrid ? greedyInsertionFromGrid(grid, out, gio) : greedyInsertionMesh(grid, s.mesh, out, gio);
 }
 
@@ -109,6 +110,7 @@ double bulkStage(const HeightGrid& grid, const BulkStagePlan& plan, Start& s, Si
     gio.bound = plan.bound;
     gio.minTriangles = s.target;
     gio.stepTolerance = plan.stepTolerance;
+    gio.startBlock = kBulkStartBlock;
     // Greedy insertion where the lattice is even (always at sampling 1), the
     // RTIN where it is not (a clipped last block when sampling).
     TileMesh coarse;

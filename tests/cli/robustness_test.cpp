@@ -227,8 +227,8 @@ TEST(Robustness, TilesChangeOnlyWithTheVersion) {
 #if defined(__clang__) || !defined(__GNUC__)
   GTEST_SKIP() << "the pinned bytes are those of a GCC build";
 #else
-  static constexpr const char* kVersion = "0.6.0";
-  static constexpr uint64_t kTilesChecksum = 0x4e0df7f0dcd9bf3bULL;
+  static constexpr const char* kVersion = "0.7.0";
+  static constexpr uint64_t kTilesChecksum = 0x1c5fc8ffa5f54480ULL;
   std::string all;
   for (const auto& [name, bytes] : reference())
     if (name != "preview.png") all += name + '\n' + std::to_string(checksum64(bytes)) + '\n';

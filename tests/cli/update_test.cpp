@@ -176,7 +176,7 @@ TEST(Update, AChangeAcrossACornerOfFourTilesAndTheTilesetParents) {
   const std::set<std::string> parents = listed(u, "parent");
   EXPECT_TRUE(parents.count("lod1/0_0") && parents.count("lod1/1_1")) << u.dump();
   EXPECT_FALSE(parents.count("lod1/0_2")) << "no leaf below it changed";
-  EXPECT_LE(leaves.size(), 12u);
+  EXPECT_LE(leaves.size(), 9u) << "the target: at most 9 leaf tiles";
 }
 
 TEST(Update, AnOrthophotoChangeRewritesTheTexture) {

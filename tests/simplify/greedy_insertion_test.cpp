@@ -27,7 +27,7 @@ using test::windowRect;
 // 4 x bound (the simplifier's) and, unless `extremes` is false, of 0 (every
 // flip decided by the step rules where they apply: the most flips across
 // steps).
-void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance);
+void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance, int startBlock = 0);
 void expectGreedyResult(const HeightGrid& g, double bound, bool extremes = true) {
   for (double step : {std::numeric_limits<double>::infinity(), 4 * bound, 0.0}) {
     if (step == 0.0 && !extremes) continue;
@@ -35,11 +35,12 @@ void expectGreedyResult(const HeightGrid& g, double bound, bool extremes = true)
     expectGreedyResult(g, bound, step);
   }
 }
-void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance) {
+void expectGreedyResult(const HeightGrid& g, double bound, double stepTolerance, int startBlock) {
   const TileMesh in = buildGridMesh(g);
   GreedyInsertionOptions o;
   o.bound = bound;
   o.stepTolerance = stepTolerance;
+  o.startBlock = startBlock;
   TileMesh out;
   std::vector<uint32_t> kept;
   GreedyInsertionStats st;
@@ -155,6 +156,56 @@ TEST(GreedyInsertion, WindowsWithoutNodataStartFromTwoTriangles) {
   ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, GreedyInsertionOptions{0.001}, &st));
   EXPECT_GT(st.startTriangles, 2);
   expectGreedyResult(g, 0.001);
+}
+
+TEST(GreedyInsertion, StartBlocksKeepEveryInvariantAndTheBound) {
+  for (uint32_t seed = 1; seed <= 3; ++seed)
+    for (bool holes : {false, true})
+      for (int block : {2, 8, 32}) {
+        SCOPED_TRACE("seed " + std::to_string(seed) + " holes " + std::to_string(holes) + " block " +
+                     std::to_string(block));
+        expectGreedyResult(scene(seed, 50 + 23 * seed, 41 + 17 * seed, holes), 0.3, 1.2, block);
+      }
+  // A plane: one block's two triangles per block, the last ones clipped.
+  const HeightGrid g = makeGrid(100, 37, 0.2, [](int i, int j) { return float(1 - 0.02 * i + 0.07 * j); });
+  GreedyInsertionOptions o{0.001};
+  o.startBlock = 32;
+  TileMesh out;
+  GreedyInsertionStats st;
+  ASSERT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, o, &st));
+  EXPECT_EQ(st.startTriangles, 2 * 4 * 2);
+  EXPECT_EQ(st.insertions, 0);
+}
+
+// The point of a start block: a change of the heights in one place leaves
+// the vertices of the mesh a few blocks away as they were (from two
+// triangles over the corners, the first insertions span the whole window
+// and every later one depends on them).
+TEST(GreedyInsertion, StartBlocksKeepAChangeLocal) {
+  for (bool holes : {false, true}) {
+    SCOPED_TRACE(holes ? "with holes" : "without holes");
+    const HeightGrid before = scene(11, 257, 233, holes);
+    HeightGrid after = before;
+    for (int j = 40; j < 70; ++j)
+      for (int i = 50; i < 80; ++i)
+        if (!std::isnan(after.z[after.index(i, j)])) after.z[after.index(i, j)] += 4.0f;
+    GreedyInsertionOptions o{0.3};
+    o.stepTolerance = 1.2;
+    o.startBlock = 32;
+    auto farVertices = [&](const HeightGrid& g) {
+      TileMesh out;
+      std::vector<uint32_t> kept;
+      EXPECT_TRUE(greedyInsertionMesh(g, buildGridMesh(g), &out, o, nullptr, &kept));
+      std::vector<Vec3> far;
+      for (const Vec3& p : out.positions)
+        if (p.x > g.xs[150] || p.y < g.ys[150]) far.push_back(p);
+      return far;
+    };
+    const std::vector<Vec3> a = farVertices(before), b = farVertices(after);
+    ASSERT_GT(a.size(), 100u);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(a[k] == b[k]) << k;
+  }
 }
 
 TEST(GreedyInsertion, TriangleBudgets) {

@@ -25,6 +25,7 @@ inline TileMesh bulkMesh(const HeightGrid& g, double bound) {
   GreedyInsertionOptions gio;
   gio.bound = bound;
   gio.stepTolerance = greedyStepTolerance(bound);
+  gio.startBlock = kBulkStartBlock;
   TileMesh out;
   EXPECT_TRUE(greedyInsertionFromGrid(g, &out, gio));
   return out;

@@ -1,8 +1,9 @@
 // Bulk stage of step 3 for the large planar areas (the paper's "many pairs
 // per pass", III.C), done from the other end: instead of contracting the
 // full grid mesh, start from the coarsest conforming triangulation of the
-// window (two triangles over its corners; with nodata, two triangles per
-// power-of-two block and the grid mesh's own cells next to nodata) and
+// window (two triangles over its corners, or per start block; with nodata,
+// two triangles per power-of-two block and the grid mesh's own cells next
+// to nodata) and
 // insert, one at a time, the pixel centre farthest from the surface (in a
 // triangle of over 1024 pixels, the farthest on every fourth row and
 // column when that one is over the bound) (Garland & Heckbert 1995, "Fast polygonal approximation of terrains and
@@ -61,6 +62,14 @@ struct GreedyInsertionOptions {
   // GreedyInsertionStats::curveTriangles, the mesh's triangle count when
   // the largest remaining error first fell to or below each of these.
   const std::vector<double>* curveBounds = nullptr;
+  // When > 0 (pixels; a power of two): the insertions start from a lattice
+  // of blocks of this side (two triangles per block, the last row and
+  // column of blocks clipped to the window) instead of two triangles over
+  // the window's corners, and a window with nodata from the RTIN with
+  // blocks of at most this side. The first insertions then stay inside
+  // their block, so a change of the heights moves only the vertices near
+  // it, not those along the far borders of the window.
+  int startBlock = 0;
 };
 
 struct GreedyInsertionStats {

@@ -53,6 +53,12 @@ inline constexpr double kGreedyRatioFloor = 1e-6;
 // GreedyInsertionOptions::stepTolerance for a bulk stage to `bound` metres.
 double greedyStepTolerance(double bound);
 
+// GreedyInsertionOptions::startBlock of the bulk stage: its insertions
+// start from blocks of this many pixels, so that a local change of the
+// heights (an update, see --update) leaves the far seams of the tile as
+// they were.
+inline constexpr int kBulkStartBlock = 32;
+
 struct BulkStagePlan {
   bool run = false;
   double bound = 0;           // metres: greedy insertion's (or the RTIN's) vertical bound
