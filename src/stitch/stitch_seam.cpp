@@ -317,7 +317,16 @@ void applySeam(TileMesh& mesh, const SeamLine& line, const std::vector<Vec3>& me
   if (merged.empty()) return;
   const std::vector<uint32_t> verts = sortedLineVertices(mesh, line);
   if (verts.empty()) return;
-  const std::unordered_set<uint64_t> edges = lineEdges(mesh, line);
+  // Only a triangle with two vertices on the line can have an edge on it:
+  // the others are passed over without hashing their edges.
+  std::vector<char> onLine(mesh.positions.size(), 0);
+  for (uint32_t v : verts) onLine[v] = 1;
+  auto twoOnLine = [&](const Tri& t) { return onLine[t.v[0]] + onLine[t.v[1]] + onLine[t.v[2]] >= 2; };
+  std::unordered_set<uint64_t> edges;
+  for (const Tri& t : mesh.triangles)
+    if (twoOnLine(t))
+      for (int k = 0; k < 3; ++k)
+        if (onLine[t.v[k]] && onLine[t.v[(k + 1) % 3]]) edges.insert(edgeKey(t.v[k], t.v[(k + 1) % 3]));
   std::vector<double> ts;
   for (const Vec3& p : merged) ts.push_back(line.along(p));
 
@@ -352,6 +361,10 @@ void applySeam(TileMesh& mesh, const SeamLine& line, const std::vector<Vec3>& me
   std::vector<Tri> out;
   out.reserve(mesh.triangles.size() + 2 * splits.size());
   for (const Tri& tri : mesh.triangles) {
+    if (!twoOnLine(tri)) {
+      out.push_back(tri);
+      continue;
+    }
     int k = 0;
     const std::vector<uint32_t>* added = nullptr;
     for (; k < 3 && added == nullptr; ++k) {
