@@ -185,8 +185,15 @@ void GreedyInserter::scan(uint32_t t) {
   err_[t] = worst.err;
   cand_[t] = worst.pixel;
   ++stamp_[t];
-  heap_.push_back({worst.err, t, stamp_[t]});
-  std::push_heap(heap_.begin(), heap_.end());
+  // A triangle within the bound is never split (the insertions stop at the
+  // first such top), so it stays out of the queue, which then holds only
+  // the triangles still to be split (the pop order is that of (err, tri),
+  // whatever else the queue holds). With a triangle floor or a curve to
+  // record, triangles under the bound are split too.
+  if (o_.minTriangles > 0 || o_.curveBounds || worst.err > o_.bound - 1e-9) {
+    heap_.push_back({worst.err, t, stamp_[t]});
+    std::push_heap(heap_.begin(), heap_.end());
+  }
 }
 
 // One sloped edge a -> b of a counter-clockwise lattice triangle as a
@@ -544,8 +551,10 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
     insert(top.tri, pixel);
   }
   // The insertions stopped at a live entry on top (the largest of all) or
-  // at an empty queue.
+  // at an empty queue (every triangle within the bound, out of the queue).
   stats_.maxError = heap_.empty() ? 0.0 : heap_.front().err;
+  if (heap_.empty())
+    for (uint32_t t = 0; t < t_.size(); ++t) stats_.maxError = std::max(stats_.maxError, err_[t]);
   for (; nextOnCurve < curve.size() && stats_.maxError <= curve[nextOnCurve]; ++nextOnCurve)
     stats_.curveTriangles[nextOnCurve] = int64_t(t_.size());
 
