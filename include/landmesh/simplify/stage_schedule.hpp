@@ -54,9 +54,9 @@ inline constexpr double kGreedyRatioFloor = 1e-6;
 double greedyStepTolerance(double bound);
 
 // GreedyInsertionOptions::startBlock of the bulk stage: its insertions
-// start from blocks of this many pixels, so that a local change of the
-// heights (an update, see --update) leaves the far seams of the tile as
-// they were.
+// start from blocks of this many pixels, so that its answer to a local
+// change of the heights (an update, see --update) stays near the change
+// and fewer of the tile's far seams move.
 inline constexpr int kBulkStartBlock = 32;
 
 struct BulkStagePlan {
