@@ -2,7 +2,8 @@
 """`landmesh run --update` against a full run: a small change to the DSM, and
 what the update recomputes, rewrites and costs.
 
-For each size: a synthetic town (landmesh synth), a full run into a folder
+For each size: a synthetic town (landmesh synth; or, with --scene DIR, the
+DSM and orthophoto of DIR, such as a real mosaic), a full run into a folder
 (timed: wall and CPU seconds), then for each position a change of CHANGE x CHANGE pixels to a copy
 of the DSM (its heights raised by --raise metres with gdal_rasterize -add: a
 new building), `landmesh run --update` into the full run's folder (timed),
@@ -13,7 +14,7 @@ folder must equal byte for byte. Positions: inside one tile's core
 a table and appends one JSON line per update to bench/results/update.jsonl
 (the format of bench/README.md; --json elsewhere, --no-record for none).
 
-    bench/update_bench.py [--build build] [--sizes 2048x2048,6000x6000] [--tile-size 256]
+    bench/update_bench.py [--build build] [--sizes 2048x2048,6000x6000 | --scene DIR] [--tile-size 256]
                           [--change 60] [--positions inside,edge,corner,raster-corner]
                           [--work /tmp/landmesh-update-bench] [--label TEXT] [--json FILE | --no-record]
                           [--commit ID] [-- extra landmesh run options]
@@ -95,10 +96,33 @@ def raise_block(dsm, x0, y0, size, metres, work):
                    stderr=subprocess.DEVNULL)  # (the vector has no CRS: it is in the raster's)
 
 
+def scenes(args, binary):
+    """(width, height, folder, name) of each scene: the synthetic towns of
+    --sizes (made when missing), or the one folder --scene names."""
+    if args.scene:
+        info = json.loads(subprocess.run(["gdalinfo", "-json", os.path.join(args.scene, "dsm.tif")],
+                                         stdout=subprocess.PIPE, text=True, check=True).stdout)
+        w, h = info["size"]
+        name = os.path.basename(os.path.normpath(args.scene)).split("_")[0]
+        return [(w, h, args.scene, name)]
+    out = []
+    for size in args.sizes.split(","):
+        w, h = (int(v) for v in size.lower().split("x"))
+        scene = os.path.join(args.work, f"town_{w}x{h}_{args.pixel_size}")
+        if not os.path.exists(os.path.join(scene, "dsm.tif")):
+            run([binary, "synth", "--out", scene, "--width", str(w), "--height", str(h), "--pixel-size",
+                 args.pixel_size])
+        out.append((w, h, scene, "town"))
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build", help="build folder holding the landmesh binary")
     ap.add_argument("--sizes", default="2048x2048,6000x6000", help="comma-separated WIDTHxHEIGHT list")
+    ap.add_argument("--scene", default=None,
+                    help="a folder holding dsm.tif and ortho.tif (a real mosaic pipeline_bench.py made, say) "
+                         "instead of the synthetic towns of --sizes")
     ap.add_argument("--pixel-size", default="0.2", help="metres per pixel of the synthetic scenes")
     ap.add_argument("--tile-size", type=int, default=256, help="--tile-size of the runs")
     ap.add_argument("--change", type=int, default=60, help="side of the changed square, pixels")
@@ -119,14 +143,9 @@ def main():
     print("| size | position | full s (CPU s) | update s (CPU s) | update / full, wall (CPU) | hash s | rounds | "
           "leaf tiles rewritten | files rewritten | recomputed (inputs / seam / parent) | identical to a fresh run |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for size in args.sizes.split(","):
-        w, h = (int(v) for v in size.lower().split("x"))
-        scene = os.path.join(args.work, f"town_{w}x{h}_{args.pixel_size}")
-        if not os.path.exists(os.path.join(scene, "dsm.tif")):
-            run([binary, "synth", "--out", scene, "--width", str(w), "--height", str(h), "--pixel-size",
-                 args.pixel_size])
+    for w, h, scene, name in scenes(args, binary):
         for position in args.positions.split(","):
-            work = os.path.join(args.work, f"{w}x{h}_{position}")
+            work = os.path.join(args.work, f"{name}_{w}x{h}_{position}")
             shutil.rmtree(work, ignore_errors=True)
             os.makedirs(work)
             dsm, ortho = os.path.join(work, "dsm.tif"), os.path.join(scene, "ortho.tif")
@@ -159,7 +178,8 @@ def main():
                 if not identical:
                     sys.exit(f"update_bench: the updated folder {updated} differs from a fresh run {fresh}")
                 continue
-            inputs = {"scene": "town", "width": w, "height": h, "pixel_size": float(args.pixel_size),
+            pixel = float(args.pixel_size) if name == "town" else None
+            inputs = {"scene": name, "width": w, "height": h, "pixel_size": pixel,
                       "tile_size": args.tile_size, "change_px": args.change, "raise_m": args.raise_m,
                       "position": position, "threads": threads, "options": args.extra}
             figures = {"full_s": full, "full_after_s": full_after, "update_s": update, "update_over_full": update / base,

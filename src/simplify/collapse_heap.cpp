@@ -66,6 +66,7 @@ CollapseHeap::CollapseHeap(TileTopology& topology, CollapseCost& cost, CollapseC
       cutLines_(cutLines),
       snapX_(kCutLineSnapPixels * frame.dx),
       snapY_(kCutLineSnapPixels * frame.dy),
+      frame_(frame),
       stats_(stats) {}
 
 Vec3 CollapseHeap::ontoCutLines(Vec3 p) const {
@@ -159,12 +160,24 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
   heap.assign(std::move(entries));
   check_.setUnchangedWithinBound(liveWithinBound);
   std::size_t purgeAt = 2 * heap.size() + 4096;
-  int64_t windowEvaluations = 0, windowCollapses = 0;
+  // The stop share's regions (see kHeapStopRegion): evaluations and
+  // collapses in the current window of each, and whether it closed.
+  struct StopRegion {
+    int32_t evaluations = 0, collapses = 0;
+    bool closed = false;
+  };
+  const int regionsAcross = (std::max(frame_.width, 1) + kHeapStopRegion - 1) / kHeapStopRegion;
+  const int regionsDown = (std::max(frame_.height, 1) + kHeapStopRegion - 1) / kHeapStopRegion;
+  std::vector<StopRegion> regions(stopShare > 0 ? std::size_t(regionsAcross) * std::size_t(regionsDown) : 0);
+  auto regionOf = [&](uint32_t a, uint32_t b) -> StopRegion& {
+    const Vec3 &pa = topology_.position(a), &pb = topology_.position(b);
+    const double col = (0.5 * (pa.x + pb.x) - frame_.x0) * frame_.invDx;
+    const double row = (frame_.y0 - 0.5 * (pa.y + pb.y)) * frame_.invDy;
+    const int i = std::clamp(int(col + 0.5) / kHeapStopRegion, 0, regionsAcross - 1);
+    const int j = std::clamp(int(row + 0.5) / kHeapStopRegion, 0, regionsDown - 1);
+    return regions[std::size_t(j) * std::size_t(regionsAcross) + std::size_t(i)];
+  };
   while (!heap.empty() && !targetReached()) {
-    if (windowEvaluations == kHeapStopWindow) {
-      if (double(windowCollapses) < stopShare * double(kHeapStopWindow)) break;
-      windowEvaluations = windowCollapses = 0;
-    }
     if (heap.size() > purgeAt) {  // mostly stale entries: drop them
       heap.purge(stale);
       purgeAt = 2 * heap.size() + 4096;
@@ -172,7 +185,18 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
     const HeapEntry e = heap.top();
     heap.pop();
     if (stale(e)) continue;
-    ++windowEvaluations;
+    StopRegion* region = regions.empty() ? nullptr : &regionOf(e.a, e.b);
+    if (region) {
+      if (region->closed) continue;
+      if (region->evaluations == kHeapStopWindow) {
+        if (double(region->collapses) < stopShare * double(kHeapStopWindow)) {
+          region->closed = true;
+          continue;
+        }
+        region->evaluations = region->collapses = 0;
+      }
+      ++region->evaluations;
+    }
     const int first = evaluate(e.a, e.b);
     if (first < 0) continue;
     const CollapsePlan& p = placements_[first];
@@ -203,7 +227,7 @@ void CollapseHeap::run(double bound, int64_t target, bool liveWithinBound, const
     }
     const CollapsePlan q = *chosen;
     applyCollapse(topology_, cost_, q);
-    ++windowCollapses;
+    if (region) ++region->collapses;
     ++stats_->heapCollapses;
     stats_->placementFallbacks += chosen != &placements_[first];
     topology_.ringOf(q.kept, ring_);

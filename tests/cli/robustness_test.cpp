@@ -228,7 +228,7 @@ TEST(Robustness, TilesChangeOnlyWithTheVersion) {
   GTEST_SKIP() << "the pinned bytes are those of a GCC build";
 #else
   static constexpr const char* kVersion = "0.7.0";
-  static constexpr uint64_t kTilesChecksum = 0x1c5fc8ffa5f54480ULL;
+  static constexpr uint64_t kTilesChecksum = 0xd004f6f7f3f9f419ULL;
   std::string all;
   for (const auto& [name, bytes] : reference())
     if (name != "preview.png") all += name + '\n' + std::to_string(checksum64(bytes)) + '\n';

@@ -61,6 +61,34 @@ TEST(CollapseHeap, StopShareEndsTheRunWhenCollapsesGetRare) {
   EXPECT_LE(measureVerticalError(out, g, windowRect(g)).max, 0.3);
 }
 
+// The stop share is measured region by region (kHeapStopRegion), so a
+// change of the heights in one corner leaves what the run keeps far from
+// it as it was: with one share over the whole window, the change moved the
+// moment every region stopped.
+TEST(CollapseHeap, StopShareIsMeasuredByRegion) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0, 1);
+  const HeightGrid before = test::makeGrid(256, 256, 0.5, [&](int i, int j) {
+    const double trees = (i / 40 + j / 40) % 2 ? 3 * u(rng) : 0.05 * u(rng);
+    return float(10 + 0.02 * i + trees);
+  });
+  HeightGrid after = before;
+  for (int j = 10; j < 40; ++j)
+    for (int i = 10; i < 40; ++i) after.z[after.index(i, j)] += 2.0f;
+  auto farVertices = [](const HeightGrid& g) {
+    test::WorkingMesh w(g, test::bulkMesh(g, 0.3));
+    w.heap.run(0.3, 0, true, nullptr, 0.05);
+    std::vector<Vec3> far;
+    for (const Vec3& p : w.result().positions)
+      if (p.x > g.xs[3 * kHeapStopRegion] && p.y < g.ys[3 * kHeapStopRegion]) far.push_back(p);
+    return far;
+  };
+  const std::vector<Vec3> a = farVertices(before), b = farVertices(after);
+  ASSERT_GT(a.size(), 200u);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(a[k] == b[k]) << k;
+}
+
 // With a target and no bound the heap stops at the target's count.
 TEST(CollapseHeap, StopsAtTheTarget) {
   const HeightGrid g = test::scene(3, 80, 70, false);

@@ -451,7 +451,7 @@ TEST(SimplifyTile, DeterministicAcrossThreadsAndPinned) {
     SimplifyOptions options;
     uint64_t pinned;
   };
-  for (const Case& c : {Case{"max-error 0.2", errorMode(0.2), 0xb71f4bc449d56963ull}, Case{"ratio 0.01", ratio, 0x7276a235b9392670ull}}) {
+  for (const Case& c : {Case{"max-error 0.2", errorMode(0.2), 0x12f925f1f09ffba1ull}, Case{"ratio 0.01", ratio, 0x7276a235b9392670ull}}) {
     SCOPED_TRACE(c.name);
     const TileMesh here = simplifyTile(g, in, c.options);
     TileMesh there, beside;

@@ -26,8 +26,15 @@ namespace landmesh {
 // neighbour's points are stitched in, slivers.
 inline constexpr double kCutLineSnapPixels = 0.01;
 
-// The window of edge evaluations a heap run's stop share is measured over.
-inline constexpr int64_t kHeapStopWindow = 2000;
+// A heap run's stop share is measured region by region: squares of this
+// many pixels of the window, each over its own last kHeapStopWindow edge
+// evaluations (an edge belongs to the region of its midpoint). A region
+// whose share falls below closes, and the run goes on elsewhere, so what a
+// region keeps does not depend on how far the rest of the window got (a
+// change of the heights in one place leaves the others' collapses as they
+// were, see --update).
+inline constexpr int kHeapStopRegion = 64;
+inline constexpr int64_t kHeapStopWindow = 256;
 
 // Collapses p in the topology and merges the cost of p.removed into p.kept.
 void applyCollapse(TileTopology& topology, CollapseCost& cost, const CollapsePlan& p);
@@ -47,8 +54,9 @@ class CollapseHeap {
   // onlyAround, the heap starts from the edges with an endpoint marked there
   // (elsewhere nothing changed since the last stage at this bound, so every
   // collapse there would be refused again). With stopShare > 0 the run
-  // also ends when fewer than stopShare of its last kHeapStopWindow edge
-  // evaluations collapsed.
+  // also stops collapsing in a region (kHeapStopRegion) once fewer than
+  // stopShare of that region's last kHeapStopWindow edge evaluations
+  // collapsed.
   void run(double bound, int64_t target, bool liveWithinBound, const std::vector<uint8_t>* onlyAround = nullptr,
            double stopShare = 0);
 
@@ -87,6 +95,7 @@ class CollapseHeap {
   CollapseCheck& check_;
   Rect cutLines_;
   double snapX_, snapY_;  // metres
+  GridFrame frame_;
   SimplifyStats* stats_;
   std::array<CollapsePlan, 4> placements_;
   std::array<int8_t, 4> valid_;  // per placement: -1 not tested yet, 0, 1

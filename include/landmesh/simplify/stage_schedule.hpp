@@ -71,13 +71,15 @@ struct BulkStagePlan {
 // None for kPlainHeap and kPaper, which start from the grid mesh.
 BulkStagePlan planBulkStage(const SimplifyOptions& options, int width, int height, bool useColor);
 
-// Error mode: a heap run ends once it stops paying, when fewer than this
-// share of its last kHeapStopWindow edge evaluations (collapse_heap.hpp)
-// collapsed. Cheapest first, the heap's late pops are mostly edges of
-// noisy surfaces (vegetation) that the exact check refuses, each refusal
-// costing about what a collapse does: there a few more triangles cost far
-// less than trying every edge again after each neighbouring collapse.
-inline constexpr double kHeapStopShare = 0.02;
+// Error mode: a heap run stops collapsing in a region once it stops paying
+// there, when fewer than this share of the region's last kHeapStopWindow
+// edge evaluations (collapse_heap.hpp) collapsed. Cheapest first, the
+// heap's late pops are mostly edges of noisy surfaces (vegetation) that the
+// exact check refuses, each refusal costing about what a collapse does:
+// there a few more triangles cost far less than trying every edge again
+// after each neighbouring collapse. By region, so that a change of the
+// heights in one place does not move when the rest of the tile stops.
+inline constexpr double kHeapStopShare = 0.05;
 
 struct HeapStage {
   double bound;       // metres (infinity: none, the target alone stops it)
