@@ -43,13 +43,19 @@ TEST(CollapseHeap, FromTheGridMeshKeepsTheBound) {
 // With a stop share the run ends once it stops paying: on a rough surface
 // (most late edges refused) far fewer evaluations for a few more
 // triangles, the bound kept.
-TEST(CollapseHeap, StopShareEndsTheRunWhenCollapsesGetRare) {
-  std::mt19937 rng(9);
+// A gentle slope, every other 40 x 40 pixel square of it under trees (3 m
+// of noise), at 0.5 m per pixel.
+HeightGrid treeSquares(uint32_t seed, int side) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
-  const HeightGrid g = test::makeGrid(200, 200, 0.5, [&](int i, int j) {
+  return test::makeGrid(side, side, 0.5, [&](int i, int j) {
     const double trees = (i / 40 + j / 40) % 2 ? 3 * u(rng) : 0.05 * u(rng);
     return float(10 + 0.02 * i + trees);
   });
+}
+
+TEST(CollapseHeap, StopShareEndsTheRunWhenCollapsesGetRare) {
+  const HeightGrid g = treeSquares(9, 200);
   const TileMesh grid = buildGridMesh(g);
   test::WorkingMesh full(g, test::bulkMesh(g, 0.3)), stopped(g, test::bulkMesh(g, 0.3));
   full.heap.run(0.3, 0, true);
@@ -66,12 +72,7 @@ TEST(CollapseHeap, StopShareEndsTheRunWhenCollapsesGetRare) {
 // it as it was: with one share over the whole window, the change moved the
 // moment every region stopped.
 TEST(CollapseHeap, StopShareIsMeasuredByRegion) {
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(0, 1);
-  const HeightGrid before = test::makeGrid(256, 256, 0.5, [&](int i, int j) {
-    const double trees = (i / 40 + j / 40) % 2 ? 3 * u(rng) : 0.05 * u(rng);
-    return float(10 + 0.02 * i + trees);
-  });
+  const HeightGrid before = treeSquares(4, 256);
   HeightGrid after = before;
   for (int j = 10; j < 40; ++j)
     for (int i = 10; i < 40; ++i) after.z[after.index(i, j)] += 2.0f;
