@@ -302,12 +302,13 @@ std::string summaryLine(const RunContext& ctx, const RunTotals& totals, double s
   if (in == 0 && r["tiles"]["failed"].empty())
     line += "; no triangle: the DSM has no cell of 2 x 2 pixels with three valid heights (all nodata, or one row or column)";
   if (ratio > 0 && in > 0 && out > 1.02 * ratio * in) {
-    if (ctx.ratioBudget.tiles.empty())
-      std::snprintf(buf, sizeof buf, "; --ratio %g not reached: %.3g kept (nodata outlines stay exact)", ratio, out / in);
-    else  // the shared budget: a tile keeps triangles rather than go past the run's bound
-      std::snprintf(buf, sizeof buf, "; --ratio %g not reached: %.3g kept (nodata outlines stay exact, and tiles keep to the bound, %.3g m)",
-                    ratio, out / in, ctx.ratioBudget.bound);
+    std::snprintf(buf, sizeof buf, "; --ratio %g not reached: %.3g kept (nodata outlines stay exact", ratio, out / in);
     line += buf;
+    if (!ctx.ratioBudget.tiles.empty()) {  // the shared budget: a tile keeps triangles rather than go past the run's bound
+      std::snprintf(buf, sizeof buf, ", and tiles keep to the bound, %.3g m", ctx.ratioBudget.bound);
+      line += buf;
+    }
+    line += ")";
   }
   return line;
 }

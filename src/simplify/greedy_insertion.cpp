@@ -88,7 +88,8 @@ struct Entry {
 
 class GreedyInserter {
  public:
-  GreedyInserter(const HeightGrid& g, const GreedyInsertionOptions& o) : g_(g), o_(o), w_(g.width), h_(g.height) {}
+  GreedyInserter(const HeightGrid& g, const GreedyInsertionOptions& o)
+      : g_(g), o_(o), limit_(o.bound - 1e-9), w_(g.width), h_(g.height) {}
   // gridMesh null: the grid mesh of g is not built, it is read from the grid.
   bool run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertionStats* stats, std::vector<uint32_t>* kept);
 
@@ -118,6 +119,7 @@ class GreedyInserter {
 
   const HeightGrid& g_;
   GreedyInsertionOptions o_;
+  double limit_;  // metres: an error above it is over the bound (a nanometre under it: rounding)
   int w_, h_;
   std::vector<uint32_t> vpix_;         // vertex -> pixel index
   std::vector<uint32_t> vertexOfPix_;  // pixel -> vertex or kNone
@@ -176,7 +178,7 @@ void GreedyInserter::scan(uint32_t t) {
   const int64_t area2 = orient(p[0], p[1], p[2]);
   Worst worst;
   if (area2 > 2 * kSampledArea) worst = scanRows<kSampleStride>(p);
-  if (!(worst.err > o_.bound - 1e-9)) worst = scanRows<1>(p);
+  if (!(worst.err > limit_)) worst = scanRows<1>(p);
   if (t >= err_.size()) {
     err_.resize(t + 1, 0);
     cand_.resize(t + 1, kNone);
@@ -190,7 +192,7 @@ void GreedyInserter::scan(uint32_t t) {
   // the triangles still to be split (the pop order is that of (err, tri),
   // whatever else the queue holds). With a triangle floor or a curve to
   // record, triangles under the bound are split too.
-  if (o_.minTriangles > 0 || o_.curveBounds || worst.err > o_.bound - 1e-9) {
+  if (o_.minTriangles > 0 || o_.curveBounds || worst.err > limit_) {
     heap_.push_back({worst.err, t, stamp_[t]});
     std::push_heap(heap_.begin(), heap_.end());
   }
@@ -468,7 +470,7 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   if (int(g_.xs.size()) != w_ || int(g_.ys.size()) != h_) return false;
   // Errors below kErrorFloor are taken as rounding (an inserted pixel's own
   // error is not exactly 0): a tighter bound is left to the caller.
-  if (!(o_.bound - 1e-9 >= kErrorFloor)) return false;
+  if (!(limit_ >= kErrorFloor)) return false;
   // Evenly spaced centres: the lattice predicates then decide exactly what
   // the raster-frame ones would.
   if (!evenlySpacedCentres(g_)) return false;
@@ -524,7 +526,6 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
   stats_.startTriangles = int64_t(nt);
 
   for (uint32_t t = 0; t < nt; ++t) scan(t);
-  const double limit = o_.bound - 1e-9;
   const std::vector<double> noCurve;
   const std::vector<double>& curve = o_.curveBounds ? *o_.curveBounds : noCurve;
   stats_.curveTriangles.assign(curve.size(), -1);
@@ -538,7 +539,7 @@ bool GreedyInserter::run(const TileMesh* gridMesh, TileMesh* out, GreedyInsertio
     }
     for (; nextOnCurve < curve.size() && top.err <= curve[nextOnCurve]; ++nextOnCurve)
       stats_.curveTriangles[nextOnCurve] = int64_t(t_.size());
-    if (top.err <= (int64_t(t_.size()) < o_.minTriangles ? kErrorFloor : limit)) break;
+    if (top.err <= (int64_t(t_.size()) < o_.minTriangles ? kErrorFloor : limit_)) break;
     if (o_.maxTriangles > 0 && int64_t(t_.size()) >= o_.maxTriangles) break;
     if (o_.maxAddedTriangles > 0 && int64_t(t_.size()) - stats_.startTriangles >= o_.maxAddedTriangles) break;
     std::pop_heap(heap_.begin(), heap_.end());

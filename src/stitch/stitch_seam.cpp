@@ -57,14 +57,26 @@ std::vector<uint32_t> sortedLineVertices(const TileMesh& mesh, const SeamLine& l
   return out;
 }
 
-// Undirected edges of the mesh with both ends on the line.
-std::unordered_set<uint64_t> lineEdges(const TileMesh& mesh, const SeamLine& line) {
+// Per vertex of `mesh`: 1 for the line's vertices `verts` (sortedLineVertices), else 0.
+std::vector<char> lineFlags(const TileMesh& mesh, const std::vector<uint32_t>& verts) {
+  std::vector<char> onLine(mesh.positions.size(), 0);
+  for (uint32_t v : verts) onLine[v] = 1;
+  return onLine;
+}
+
+// Only a triangle with two vertices on the line can have an edge on it:
+// the others are passed over without hashing their edges.
+bool twoOnLine(const Tri& t, const std::vector<char>& onLine) {
+  return onLine[t.v[0]] + onLine[t.v[1]] + onLine[t.v[2]] >= 2;
+}
+
+// Undirected edges of the mesh with both ends on the line (onLine: lineFlags).
+std::unordered_set<uint64_t> lineEdges(const TileMesh& mesh, const std::vector<char>& onLine) {
   std::unordered_set<uint64_t> edges;
   for (const Tri& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = t.v[k], b = t.v[(k + 1) % 3];
-      if (line.contains(mesh.positions[a]) && line.contains(mesh.positions[b])) edges.insert(edgeKey(a, b));
-    }
+    if (twoOnLine(t, onLine))
+      for (int k = 0; k < 3; ++k)
+        if (onLine[t.v[k]] && onLine[t.v[(k + 1) % 3]]) edges.insert(edgeKey(t.v[k], t.v[(k + 1) % 3]));
   return edges;
 }
 
@@ -225,7 +237,7 @@ uint32_t nearestInRun(const SideView& ref, uint32_t r, double x) {
 
 std::vector<SeamPoint> extractSeamSide(const TileMesh& mesh, const SeamLine& line) {
   const std::vector<uint32_t> verts = sortedLineVertices(mesh, line);
-  const std::unordered_set<uint64_t> edges = lineEdges(mesh, line);
+  const std::unordered_set<uint64_t> edges = lineEdges(mesh, lineFlags(mesh, verts));
   std::vector<SeamPoint> points(verts.size());
   for (std::size_t i = 0; i < verts.size(); ++i) {
     points[i].position = mesh.positions[verts[i]];
@@ -317,16 +329,8 @@ void applySeam(TileMesh& mesh, const SeamLine& line, const std::vector<Vec3>& me
   if (merged.empty()) return;
   const std::vector<uint32_t> verts = sortedLineVertices(mesh, line);
   if (verts.empty()) return;
-  // Only a triangle with two vertices on the line can have an edge on it:
-  // the others are passed over without hashing their edges.
-  std::vector<char> onLine(mesh.positions.size(), 0);
-  for (uint32_t v : verts) onLine[v] = 1;
-  auto twoOnLine = [&](const Tri& t) { return onLine[t.v[0]] + onLine[t.v[1]] + onLine[t.v[2]] >= 2; };
-  std::unordered_set<uint64_t> edges;
-  for (const Tri& t : mesh.triangles)
-    if (twoOnLine(t))
-      for (int k = 0; k < 3; ++k)
-        if (onLine[t.v[k]] && onLine[t.v[(k + 1) % 3]]) edges.insert(edgeKey(t.v[k], t.v[(k + 1) % 3]));
+  const std::vector<char> onLine = lineFlags(mesh, verts);
+  const std::unordered_set<uint64_t> edges = lineEdges(mesh, onLine);
   std::vector<double> ts;
   for (const Vec3& p : merged) ts.push_back(line.along(p));
 
@@ -361,7 +365,7 @@ void applySeam(TileMesh& mesh, const SeamLine& line, const std::vector<Vec3>& me
   std::vector<Tri> out;
   out.reserve(mesh.triangles.size() + 2 * splits.size());
   for (const Tri& tri : mesh.triangles) {
-    if (!twoOnLine(tri)) {
+    if (!twoOnLine(tri, onLine)) {
       out.push_back(tri);
       continue;
     }
